@@ -1,0 +1,12 @@
+//! Neighbour search: linked cells feeding a Verlet half list with a skin.
+//!
+//! A pair (i < j) is listed when its surface gap is below `reach + skin`, where `reach` is the
+//! largest interaction range beyond contact of the active effects (0 for pure contact, the vdW
+//! cutoff of up to 100 d0 with cohesion). The list is rebuilt when some particle has moved more
+//! than skin/2 since the last build, so no interacting pair is ever missing; polydisperse radii
+//! are handled by sizing cells for the largest pair.
+
+mod cells;
+mod verlet;
+
+pub use verlet::{VerletList, NO_PAIR};

@@ -1,0 +1,196 @@
+//! Verlet half list (i < j) in CSR form, with the transposed index the deterministic force
+//! gather needs and the old-to-new pair map that carries contact history across rebuilds.
+
+use super::cells::CellGrid;
+use crate::domain::PeriodicBox;
+use crate::state::Vec3;
+use rayon::prelude::*;
+
+/// Marker for "no old pair" in the rebuild map.
+pub const NO_PAIR: u32 = u32::MAX;
+
+/// Verlet half list with skin.
+#[derive(Debug, Clone, Default)]
+pub struct VerletList {
+    /// Skin added to the interaction range [m].
+    pub skin: f64,
+    /// Interaction reach beyond contact [m].
+    pub reach: f64,
+    /// First particle of each pair (ascending).
+    pub pi: Vec<u32>,
+    /// Second particle of each pair (ascending within a row), always > `pi`.
+    pub pj: Vec<u32>,
+    /// Row starts: pairs of particle i are `row[i]..row[i+1]`.
+    pub row: Vec<u32>,
+    /// Transposed index: `rev[rev_start[k]..rev_start[k+1]]` are the pairs whose `pj == k`.
+    pub rev: Vec<u32>,
+    /// Starts of the transposed rows.
+    pub rev_start: Vec<u32>,
+    pos_at_build: Vec<Vec3>,
+    /// Number of builds so far.
+    pub builds: u64,
+}
+
+impl VerletList {
+    /// An empty list for interaction reach `reach` and skin `skin` [m].
+    pub fn new(reach: f64, skin: f64) -> Self {
+        Self {
+            reach,
+            skin,
+            ..Default::default()
+        }
+    }
+
+    /// Number of listed pairs.
+    pub fn len(&self) -> usize {
+        self.pi.len()
+    }
+
+    /// True when no pair is listed.
+    pub fn is_empty(&self) -> bool {
+        self.pi.is_empty()
+    }
+
+    /// True when some particle moved more than skin/2 since the last build (or never built).
+    pub fn needs_rebuild(&self, pos: &[Vec3], domain: &PeriodicBox) -> bool {
+        if self.pos_at_build.len() != pos.len() || self.builds == 0 {
+            return true;
+        }
+        let lim = 0.25 * self.skin * self.skin;
+        pos.par_iter()
+            .zip(self.pos_at_build.par_iter())
+            .with_min_len(4096)
+            .any(|(x, x0)| domain.min_image(x - x0).norm_squared() > lim)
+    }
+
+    /// Rebuilds the list. Returns, for each new pair, the index of the same pair in the old list
+    /// or [`NO_PAIR`].
+    pub fn build(&mut self, pos: &[Vec3], radius: &[f64], domain: &PeriodicBox) -> Vec<u32> {
+        let n = pos.len();
+        let r_max = radius.iter().copied().fold(0.0, f64::max);
+        let range = self.reach + self.skin;
+        let grid = CellGrid::build(pos, domain, 2.0 * r_max + range);
+        let rows: Vec<Vec<u32>> = (0..n)
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| {
+                let mut js = Vec::new();
+                grid.for_each_near(i, |j| {
+                    let j = j as usize;
+                    if j > i {
+                        let d = domain.min_image(pos[i] - pos[j]);
+                        let lim = radius[i] + radius[j] + range;
+                        if d.norm_squared() < lim * lim {
+                            js.push(j as u32);
+                        }
+                    }
+                });
+                js.sort_unstable();
+                js
+            })
+            .collect();
+
+        let old_row = std::mem::take(&mut self.row);
+        let old_pj = std::mem::take(&mut self.pj);
+        let mut row = Vec::with_capacity(n + 1);
+        row.push(0u32);
+        let total: usize = rows.iter().map(Vec::len).sum();
+        let mut pi = Vec::with_capacity(total);
+        let mut pj = Vec::with_capacity(total);
+        let mut map = Vec::with_capacity(total);
+        for (i, js) in rows.iter().enumerate() {
+            // Merge-join with the old row of i (both sorted) to carry history over.
+            let (mut a, b) = if old_row.len() == n + 1 {
+                (old_row[i] as usize, old_row[i + 1] as usize)
+            } else {
+                (0, 0)
+            };
+            for &j in js {
+                while a < b && old_pj[a] < j {
+                    a += 1;
+                }
+                map.push(if a < b && old_pj[a] == j {
+                    a as u32
+                } else {
+                    NO_PAIR
+                });
+                pi.push(i as u32);
+                pj.push(j);
+            }
+            row.push(pi.len() as u32);
+        }
+
+        // Transposed index by counting sort: deterministic, ascending pair order per particle.
+        let mut rev_start = vec![0u32; n + 1];
+        for &j in &pj {
+            rev_start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            rev_start[k + 1] += rev_start[k];
+        }
+        let mut fill = rev_start.clone();
+        let mut rev = vec![0u32; pj.len()];
+        for (p, &j) in pj.iter().enumerate() {
+            rev[fill[j as usize] as usize] = p as u32;
+            fill[j as usize] += 1;
+        }
+
+        self.pi = pi;
+        self.pj = pj;
+        self.row = row;
+        self.rev = rev;
+        self.rev_start = rev_start;
+        self.pos_at_build.clear();
+        self.pos_at_build.extend_from_slice(pos);
+        self.builds += 1;
+        map
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn brute(pos: &[Vec3], radius: &[f64], domain: &PeriodicBox, range: f64) -> Vec<(u32, u32)> {
+        let mut v = Vec::new();
+        for i in 0..pos.len() {
+            for j in i + 1..pos.len() {
+                let d = domain.min_image(pos[i] - pos[j]).norm();
+                if d < radius[i] + radius[j] + range {
+                    v.push((i as u32, j as u32));
+                }
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn matches_brute_force_polydisperse_small_and_large_boxes() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for &(l, n) in &[(2.5, 30usize), (12.0, 400), (40.0, 300)] {
+            let domain = PeriodicBox::cube(l).unwrap();
+            let pos: Vec<Vec3> = (0..n)
+                .map(|_| Vec3::new(rnd() * l, rnd() * l, rnd() * l))
+                .collect();
+            let radius: Vec<f64> = (0..n).map(|_| 0.2 + 0.4 * rnd()).collect();
+            let mut vl = VerletList::new(0.3, 0.2);
+            vl.build(&pos, &radius, &domain);
+            let got: Vec<(u32, u32)> = vl.pi.iter().copied().zip(vl.pj.iter().copied()).collect();
+            assert_eq!(got, brute(&pos, &radius, &domain, 0.5), "box {l}");
+            for k in 0..n {
+                for &p in &vl.rev[vl.rev_start[k] as usize..vl.rev_start[k + 1] as usize] {
+                    assert_eq!(vl.pj[p as usize] as usize, k);
+                }
+            }
+            // A second build maps every pair to itself.
+            let map = vl.build(&pos, &radius, &domain);
+            assert!(map.iter().enumerate().all(|(a, &b)| a as u32 == b));
+        }
+    }
+}

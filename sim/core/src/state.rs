@@ -1,0 +1,160 @@
+//! Particle state as a structure of arrays in f64 (ARCHITECTURE "Physics").
+//!
+//! Particles live at dense indices `0..len()`; the `id` column is the stable name that
+//! output is keyed by. Spheres are solid: moment of inertia I = m D²/10 = (2/5) m R².
+
+use nalgebra::Vector3;
+
+/// A 3-vector of f64, the one vector type of the engine.
+pub type Vec3 = Vector3<f64>;
+
+/// Structure-of-arrays particle state.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Particles {
+    /// Stable particle id (output key).
+    pub id: Vec<u64>,
+    /// Species index into the scene's species table.
+    pub species: Vec<u32>,
+    /// Centre position x [m], kept inside the primary box.
+    pub pos: Vec<Vec3>,
+    /// Translational velocity v [m/s].
+    pub vel: Vec<Vec3>,
+    /// Angular velocity ω [rad/s].
+    pub omega: Vec<Vec3>,
+    /// Radius R [m].
+    pub radius: Vec<f64>,
+    /// Mass m [kg].
+    pub mass: Vec<f64>,
+    /// 1/m [1/kg], cached for the kicks.
+    pub inv_mass: Vec<f64>,
+    /// 1/I with I = (2/5) m R² [1/(kg m²)], cached for the kicks.
+    pub inv_inertia: Vec<f64>,
+}
+
+impl Particles {
+    /// An empty set with room for `n` particles.
+    pub fn with_capacity(n: usize) -> Self {
+        Self {
+            id: Vec::with_capacity(n),
+            species: Vec::with_capacity(n),
+            pos: Vec::with_capacity(n),
+            vel: Vec::with_capacity(n),
+            omega: Vec::with_capacity(n),
+            radius: Vec::with_capacity(n),
+            mass: Vec::with_capacity(n),
+            inv_mass: Vec::with_capacity(n),
+            inv_inertia: Vec::with_capacity(n),
+        }
+    }
+
+    /// Appends one solid sphere at rest.
+    pub fn push(&mut self, id: u64, species: u32, pos: Vec3, radius: f64, mass: f64) {
+        self.id.push(id);
+        self.species.push(species);
+        self.pos.push(pos);
+        self.vel.push(Vec3::zeros());
+        self.omega.push(Vec3::zeros());
+        self.radius.push(radius);
+        self.mass.push(mass);
+        self.inv_mass.push(1.0 / mass);
+        self.inv_inertia.push(1.0 / (0.4 * mass * radius * radius));
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+
+    /// True when there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+
+    /// Largest radius, 0 for an empty set.
+    pub fn max_radius(&self) -> f64 {
+        self.radius.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// Total linear momentum Σ m v [kg m/s].
+    pub fn momentum(&self) -> Vec3 {
+        self.vel
+            .iter()
+            .zip(&self.mass)
+            .fold(Vec3::zeros(), |acc, (v, m)| acc + v * *m)
+    }
+
+    /// Translational kinetic energy Σ m v²/2 [J].
+    pub fn kinetic_translational(&self) -> f64 {
+        self.vel
+            .iter()
+            .zip(&self.mass)
+            .map(|(v, m)| 0.5 * m * v.norm_squared())
+            .sum()
+    }
+
+    /// Rotational kinetic energy Σ I ω²/2 [J].
+    pub fn kinetic_rotational(&self) -> f64 {
+        self.omega
+            .iter()
+            .zip(&self.inv_inertia)
+            .map(|(w, ii)| 0.5 * w.norm_squared() / ii)
+            .sum()
+    }
+
+    /// Granular temperature T = Σ m |v − ū|² / (3 Σ m) [m²/s²] (mass-weighted, peculiar).
+    pub fn temperature(&self) -> f64 {
+        let mtot: f64 = self.mass.iter().sum();
+        if mtot == 0.0 {
+            return 0.0;
+        }
+        let u = self.momentum() / mtot;
+        let s: f64 = self
+            .vel
+            .iter()
+            .zip(&self.mass)
+            .map(|(v, m)| m * (v - u).norm_squared())
+            .sum();
+        s / (3.0 * mtot)
+    }
+
+    /// Reorders every column by `perm` (new index k holds old particle `perm[k]`).
+    pub fn permute(&mut self, perm: &[usize]) {
+        fn apply<T: Copy>(v: &mut Vec<T>, perm: &[usize]) {
+            let old = std::mem::take(v);
+            v.extend(perm.iter().map(|&k| old[k]));
+        }
+        apply(&mut self.id, perm);
+        apply(&mut self.species, perm);
+        apply(&mut self.pos, perm);
+        apply(&mut self.vel, perm);
+        apply(&mut self.omega, perm);
+        apply(&mut self.radius, perm);
+        apply(&mut self.mass, perm);
+        apply(&mut self.inv_mass, perm);
+        apply(&mut self.inv_inertia, perm);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inertia_is_solid_sphere() {
+        let mut p = Particles::default();
+        p.push(7, 0, Vec3::zeros(), 0.5, 2.0);
+        // I = m D²/10 = 2 * 1 / 10
+        assert!((1.0 / p.inv_inertia[0] - 0.2).abs() < 1e-15);
+    }
+
+    #[test]
+    fn temperature_is_peculiar() {
+        let mut p = Particles::default();
+        p.push(0, 0, Vec3::zeros(), 0.5, 1.0);
+        p.push(1, 0, Vec3::zeros(), 0.5, 1.0);
+        p.vel[0] = Vec3::new(3.0, 0.0, 0.0);
+        p.vel[1] = Vec3::new(1.0, 0.0, 0.0);
+        // mean 2, deviations ±1: T = 2 / (3*2)
+        assert!((p.temperature() - 1.0 / 3.0).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,62 @@
+//! Velocity-Verlet kicks and drift (ch2 §6: the LAMMPS integrator all thesis data refer to).
+
+use super::forces::Forces;
+use crate::domain::PeriodicBox;
+use crate::state::Particles;
+use rayon::prelude::*;
+
+/// v += F/m Δt/2 and ω += τ/I Δt/2.
+pub(super) fn half_kick(p: &mut Particles, f: &Forces, dt: f64) {
+    let h = 0.5 * dt;
+    p.vel
+        .par_iter_mut()
+        .zip(&f.force)
+        .zip(&p.inv_mass)
+        .with_min_len(4096)
+        .for_each(|((v, f), im)| {
+            *v += f * (im * h);
+        });
+    p.omega
+        .par_iter_mut()
+        .zip(&f.torque)
+        .zip(&p.inv_inertia)
+        .with_min_len(4096)
+        .for_each(|((w, t), ii)| {
+            *w += t * (ii * h);
+        });
+}
+
+/// x += v Δt, wrapped into the box.
+pub(super) fn drift(p: &mut Particles, domain: &PeriodicBox, dt: f64) {
+    p.pos
+        .par_iter_mut()
+        .zip(&p.vel)
+        .with_min_len(4096)
+        .for_each(|(x, v)| {
+            *x += v * dt;
+            domain.wrap(x);
+        });
+}
+
+/// Replaces a predicted kick by the true one: v += (F_new − F_old)/m Δt/2 (and for ω).
+pub(super) fn correct_kick(p: &mut Particles, new: &Forces, old: &Forces, dt: f64) {
+    let h = 0.5 * dt;
+    p.vel
+        .par_iter_mut()
+        .zip(&new.force)
+        .zip(&old.force)
+        .zip(&p.inv_mass)
+        .with_min_len(4096)
+        .for_each(|(((v, f), f0), im)| {
+            *v += (f - f0) * (im * h);
+        });
+    p.omega
+        .par_iter_mut()
+        .zip(&new.torque)
+        .zip(&old.torque)
+        .zip(&p.inv_inertia)
+        .with_min_len(4096)
+        .for_each(|(((w, t), t0), ii)| {
+            *w += (t - t0) * (ii * h);
+        });
+}

@@ -1,0 +1,232 @@
+//! The time step: velocity Verlet for translation and rotation over the composed effects.
+//!
+//! A step reads as the algorithm (STYLE §2.4): half-kick → drift and wrap → pair forces
+//! (neighbour refresh inside, skin test) → body forces → half-kick → guard → contact events.
+//! Velocity-dependent forces (dashpots, tangential springs) see the half-step velocity, as in
+//! LAMMPS (ch2 §6). Each stage is timed; the totals are reported by [`Stepper::timers`].
+
+mod forces;
+mod guard;
+mod integrate;
+mod pair_kernel;
+mod timers;
+
+pub use forces::{Forces, KindForces};
+pub use guard::{GuardConfig, Instability, InstabilityKind};
+pub use pair_kernel::{ContactEvent, Pair, PairEnergy, PairHistory, PairKernel, PairStats};
+pub use timers::StageTimers;
+
+use crate::domain::PeriodicBox;
+use crate::state::{Particles, Vec3};
+use std::time::Instant;
+
+/// Everything that is state: particles, domain, clock.
+#[derive(Debug, Clone, PartialEq)]
+pub struct World {
+    /// Particle state.
+    pub particles: Particles,
+    /// Periodic box.
+    pub domain: PeriodicBox,
+    /// Simulation time t [s].
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+}
+
+/// Receives what a step produces besides the state. `()` ignores everything at no cost.
+pub trait StepSink {
+    /// True when the sink wants contact events (they are only collected then).
+    fn wants_contacts(&self) -> bool {
+        false
+    }
+    /// One contact transition at step `step`.
+    fn contact(&mut self, _step: u64, _event: &ContactEvent) {}
+}
+
+impl StepSink for () {}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepReport {
+    /// Pair statistics of the force evaluation.
+    pub pairs: PairStats,
+}
+
+/// Which velocity the velocity-dependent forces (dashpots, tangential springs) see.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DashpotVelocity {
+    /// The half-step velocity v(t + Δt/2), as LAMMPS does (first-order bias in ε, ch2 §6).
+    HalfStep,
+    /// The full-step velocity predicted with the previous acceleration,
+    /// v(t + Δt) ≈ v(t + Δt/2) + a(t) Δt/2, which removes most of that bias (the default).
+    #[default]
+    Predicted,
+}
+
+/// Advances a [`World`] with the composed kernel; holds only scratch and timers.
+pub struct Stepper {
+    kernel: Box<dyn PairKernel>,
+    body: Option<Vec3>,
+    /// Time step Δt [s].
+    pub dt: f64,
+    forces: Forces,
+    guard: GuardConfig,
+    timers: StageTimers,
+    events: Vec<ContactEvent>,
+    primed: bool,
+    dashpot: DashpotVelocity,
+    old: Forces,
+}
+
+impl Stepper {
+    /// A stepper for `kernel` with body acceleration `body` (gravity), step `dt` and `guard`.
+    pub fn new(
+        kernel: Box<dyn PairKernel>,
+        body: Option<Vec3>,
+        dt: f64,
+        guard: GuardConfig,
+    ) -> Self {
+        Self {
+            kernel,
+            body,
+            dt,
+            forces: Forces::default(),
+            guard,
+            timers: StageTimers::default(),
+            events: Vec::new(),
+            primed: false,
+            dashpot: DashpotVelocity::default(),
+            old: Forces::default(),
+        }
+    }
+
+    /// Chooses the velocity the dashpots see (default: predicted full step).
+    pub fn set_dashpot_velocity(&mut self, d: DashpotVelocity) {
+        self.dashpot = d;
+    }
+
+    /// Keeps per-kind forces from now on (for two-point budgets); costs one extra gather.
+    pub fn split_forces(&mut self, on: bool) {
+        if on != self.forces.by_kind.is_some() {
+            self.primed = false;
+        }
+        self.forces = Forces::new(self.forces.force.len(), on);
+    }
+
+    /// The composed pair kernel.
+    pub fn kernel(&self) -> &dyn PairKernel {
+        &*self.kernel
+    }
+
+    /// Mutable access to the kernel (checkpoint restore).
+    pub fn kernel_mut(&mut self) -> &mut dyn PairKernel {
+        &mut *self.kernel
+    }
+
+    /// Forces of the last evaluation.
+    pub fn forces(&self) -> &Forces {
+        &self.forces
+    }
+
+    /// Replaces the forces of the last evaluation (resuming from a checkpoint).
+    pub fn set_forces(&mut self, force: Vec<Vec3>, torque: Vec<Vec3>) {
+        let split = self.forces.by_kind.is_some();
+        self.forces = Forces::new(force.len(), split);
+        self.forces.force = force;
+        self.forces.torque = torque;
+        self.primed = true;
+    }
+
+    /// Stage timers accumulated so far.
+    pub fn timers(&self) -> &StageTimers {
+        &self.timers
+    }
+
+    /// Evaluates the forces of the current state (before the first step).
+    pub fn prime(&mut self, world: &World) -> PairStats {
+        let n = world.particles.len();
+        if self.forces.force.len() != n {
+            self.forces = Forces::new(n, self.forces.by_kind.is_some());
+        }
+        let stats = self.kernel.compute(
+            &world.particles,
+            &world.domain,
+            self.dt,
+            &mut self.forces,
+            None,
+        );
+        self.add_body(&world.particles);
+        self.primed = true;
+        stats
+    }
+
+    /// One velocity-Verlet step.
+    pub fn step(
+        &mut self,
+        world: &mut World,
+        sink: &mut impl StepSink,
+    ) -> Result<StepReport, Instability> {
+        if !self.primed {
+            self.prime(world);
+        }
+        let dt = self.dt;
+        let t0 = Instant::now();
+        integrate::half_kick(&mut world.particles, &self.forces, dt);
+        let t1 = Instant::now();
+        integrate::drift(&mut world.particles, &world.domain, dt);
+        let predict = self.dashpot == DashpotVelocity::Predicted;
+        if predict {
+            self.old.force.clone_from(&self.forces.force);
+            self.old.torque.clone_from(&self.forces.torque);
+            integrate::half_kick(&mut world.particles, &self.old, dt);
+        }
+        let t2 = Instant::now();
+        let want = sink.wants_contacts();
+        self.events.clear();
+        let pairs = self.kernel.compute(
+            &world.particles,
+            &world.domain,
+            dt,
+            &mut self.forces,
+            want.then_some(&mut self.events),
+        );
+        self.add_body(&world.particles);
+        let t3 = Instant::now();
+        if predict {
+            integrate::correct_kick(&mut world.particles, &self.forces, &self.old, dt);
+        } else {
+            integrate::half_kick(&mut world.particles, &self.forces, dt);
+        }
+        world.step += 1;
+        world.time += dt;
+        let t4 = Instant::now();
+        let verdict = self.guard.check(world, &pairs);
+        for e in &self.events {
+            sink.contact(world.step, e);
+        }
+        let t5 = Instant::now();
+        self.timers.add(t0, t1, t2, t3, t4, t5, pairs.rebuilt);
+        verdict.map(|()| StepReport { pairs })
+    }
+
+    fn add_body(&mut self, p: &Particles) {
+        let Some(g) = self.body else { return };
+        for (f, m) in self.forces.force.iter_mut().zip(&p.mass) {
+            *f += g * *m;
+        }
+        if let Some(k) = self.forces.by_kind.as_mut() {
+            for (f, m) in k.body.iter_mut().zip(&p.mass) {
+                *f = g * *m;
+            }
+        }
+    }
+
+    /// Total mechanical energy: kinetic (translational + rotational) plus pair energies [J].
+    pub fn energy(&self, world: &World) -> f64 {
+        let p = &world.particles;
+        p.kinetic_translational()
+            + p.kinetic_rotational()
+            + self.kernel.energy(p, &world.domain).total()
+    }
+}

@@ -1,0 +1,490 @@
+//! The composed pair loop `Pair<N, C, T>`: one monomorphised kernel per combination of laws.
+//!
+//! Per step: refresh the Verlet list if the skin is used up (carrying contact history across),
+//! evaluate every listed pair in parallel into its own slot, then gather per particle in a fixed
+//! order (row pairs ascending, then transposed pairs ascending). The sum order never depends on
+//! the thread count, so runs are bit-identical for any number of threads.
+
+use super::forces::Forces;
+use crate::domain::PeriodicBox;
+use crate::effects::{CohesionLaw, NormalLaw, PairGeom, Resolved, TangentialLaw, TorquePair};
+use crate::neighbours::{VerletList, NO_PAIR};
+use crate::state::{Particles, Vec3};
+use rayon::prelude::*;
+
+/// A contact began or ended between two particles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactEvent {
+    /// Stable id of the first particle.
+    pub id_i: u64,
+    /// Stable id of the second particle.
+    pub id_j: u64,
+    /// True when the contact began, false when it ended.
+    pub began: bool,
+    /// Normal relative velocity at the event [m/s] (negative on impact).
+    pub v_n: f64,
+}
+
+/// Contact history of one pair, keyed by stable ids, for checkpoints.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairHistory {
+    /// Stable id of the first particle.
+    pub id_i: u64,
+    /// Stable id of the second particle.
+    pub id_j: u64,
+    /// In contact at the checkpoint.
+    pub touching: bool,
+    /// Tangential history (zeros when frictionless).
+    pub history: [f64; 3],
+}
+
+/// What one pair pass saw.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PairStats {
+    /// Pairs in contact now.
+    pub contacts: usize,
+    /// Contacts that began this step.
+    pub began: usize,
+    /// Contacts that ended this step.
+    pub ended: usize,
+    /// Largest overlap over contact distance, δ/l_ref.
+    pub max_overlap: f64,
+    /// Dense indices of the pair with the largest overlap.
+    pub worst_pair: (u32, u32),
+    /// True when the neighbour list was rebuilt.
+    pub rebuilt: bool,
+}
+
+/// Energies stored in the pairs [J].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PairEnergy {
+    /// Normal springs.
+    pub elastic: f64,
+    /// Cohesive potential (shifted to zero at the cutoff).
+    pub cohesive: f64,
+    /// Tangential springs.
+    pub tangential: f64,
+}
+
+impl PairEnergy {
+    /// Sum of all parts.
+    pub fn total(&self) -> f64 {
+        self.elastic + self.cohesive + self.tangential
+    }
+}
+
+/// The pair forces of a scene, composed once (ARCHITECTURE "effects are composed").
+pub trait PairKernel: Send + Sync {
+    /// Names of the composed laws (`lsd+vdw_well`).
+    fn name(&self) -> String;
+    /// Evaluates all pair forces into `out` (zeroing it first); `events` receives contact
+    /// transitions when given.
+    fn compute(
+        &mut self,
+        p: &Particles,
+        domain: &PeriodicBox,
+        dt: f64,
+        out: &mut Forces,
+        events: Option<&mut Vec<ContactEvent>>,
+    ) -> PairStats;
+    /// Energies stored in the listed pairs at the current state.
+    fn energy(&self, p: &Particles, domain: &PeriodicBox) -> PairEnergy;
+    /// Resolved parameters of every composed law.
+    fn table(&self) -> Vec<Resolved>;
+    /// Interaction reach beyond contact [m].
+    fn reach(&self) -> f64;
+    /// The neighbour list.
+    fn list(&self) -> &VerletList;
+    /// Contact history of every listed pair that has any (for checkpoints).
+    fn history(&self, p: &Particles) -> Vec<PairHistory>;
+    /// Rebuilds the list for `p` and restores history from a checkpoint.
+    fn restore_history(&mut self, p: &Particles, domain: &PeriodicBox, h: &[PairHistory]);
+}
+
+/// The generic pair kernel over a normal, a cohesion and a tangential law.
+pub struct Pair<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> {
+    /// Normal contact law.
+    pub normal: N,
+    /// Cohesion law (`()` when absent).
+    pub cohesion: C,
+    /// Tangential law (`()` when absent).
+    pub tangential: T,
+    list: VerletList,
+    hist: Vec<T::History>,
+    touching: Vec<bool>,
+    out: Vec<(Vec3, T::Torque)>,
+    kinds: Vec<[Vec3; 3]>,
+}
+
+/// Per-pair result before it is stored.
+struct PairResult<Tq> {
+    f_contact: Vec3,
+    f_cohesion: Vec3,
+    f_friction: Vec3,
+    torque: Tq,
+    touching: bool,
+    overlap: f64,
+}
+
+impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
+    /// Composes the laws with a Verlet skin `skin` [m].
+    pub fn new(normal: N, cohesion: C, tangential: T, skin: f64) -> Self {
+        let reach = cohesion.reach();
+        Self {
+            normal,
+            cohesion,
+            tangential,
+            list: VerletList::new(reach, skin),
+            hist: Vec::new(),
+            touching: Vec::new(),
+            out: Vec::new(),
+            kinds: Vec::new(),
+        }
+    }
+
+    fn rebuild(&mut self, p: &Particles, domain: &PeriodicBox) {
+        let map = self.list.build(&p.pos, &p.radius, domain);
+        let old_h = std::mem::take(&mut self.hist);
+        let old_t = std::mem::take(&mut self.touching);
+        self.hist = map
+            .iter()
+            .map(|&o| {
+                if o == NO_PAIR {
+                    T::History::default()
+                } else {
+                    old_h[o as usize]
+                }
+            })
+            .collect();
+        self.touching = map
+            .iter()
+            .map(|&o| o != NO_PAIR && old_t[o as usize])
+            .collect();
+        self.out.resize(map.len(), Default::default());
+    }
+
+    #[inline(always)]
+    fn geom(
+        &self,
+        p: &Particles,
+        domain: &PeriodicBox,
+        i: usize,
+        j: usize,
+    ) -> (PairGeom, f64, f64) {
+        let r = domain.min_image(p.pos[i] - p.pos[j]);
+        let dist = r.norm();
+        let n = r / dist;
+        let l_ref = p.radius[i] + p.radius[j];
+        let gap = dist - l_ref;
+        let delta = (-gap).max(0.0);
+        let v_rel = p.vel[i] - p.vel[j];
+        let (lever_i, lever_j) = (p.radius[i] - 0.5 * delta, p.radius[j] - 0.5 * delta);
+        let v_t = if T::ACTIVE {
+            let vc = v_rel - (p.omega[i] * lever_i + p.omega[j] * lever_j).cross(&n);
+            vc - n * vc.dot(&n)
+        } else {
+            Vec3::zeros()
+        };
+        let g = PairGeom {
+            n,
+            dist,
+            gap,
+            delta,
+            v_n: v_rel.dot(&n),
+            v_t,
+            r_eff: p.radius[i] * p.radius[j] / l_ref,
+            m_eff: p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+            l_ref,
+        };
+        (g, lever_i, lever_j)
+    }
+
+    #[inline(always)]
+    fn pair(
+        &self,
+        p: &Particles,
+        domain: &PeriodicBox,
+        i: usize,
+        j: usize,
+        h: &mut T::History,
+        dt: f64,
+    ) -> PairResult<T::Torque> {
+        let (g, lever_i, lever_j) = self.geom(p, domain, i, j);
+        let mut r = PairResult {
+            f_contact: Vec3::zeros(),
+            f_cohesion: Vec3::zeros(),
+            f_friction: Vec3::zeros(),
+            torque: T::Torque::default(),
+            touching: g.delta > 0.0,
+            overlap: g.delta / g.l_ref,
+        };
+        if g.delta > 0.0 {
+            let nf = self.normal.force(&g);
+            let f_coh = if C::ACTIVE {
+                self.cohesion.force(&g)
+            } else {
+                0.0
+            };
+            r.f_contact = g.n * nf.total();
+            if C::ACTIVE {
+                r.f_cohesion = -g.n * f_coh;
+            }
+            if T::ACTIVE {
+                let ft = self.tangential.force(&g, &nf, f_coh, h, dt);
+                // Torque of a force at the contact point, −lever n from each centre.
+                let c = g.n.cross(&ft);
+                r.f_friction = ft;
+                r.torque = T::Torque::new(-c * lever_i, -c * lever_j);
+            }
+        } else {
+            if T::ACTIVE {
+                *h = T::History::default();
+            }
+            if C::ACTIVE && g.gap < self.list.reach {
+                r.f_cohesion = -g.n * self.cohesion.force(&g);
+            }
+        }
+        r
+    }
+
+    fn gather(&self, out: &mut Forces) {
+        let l = &self.list;
+        let pairs = &self.out;
+        out.force
+            .par_iter_mut()
+            .zip(out.torque.par_iter_mut())
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(k, (f, t))| {
+                let (a, b) = (l.row[k] as usize, l.row[k + 1] as usize);
+                let (c, d) = (l.rev_start[k] as usize, l.rev_start[k + 1] as usize);
+                let mut fk = Vec3::zeros();
+                let mut tk = Vec3::zeros();
+                for o in &pairs[a..b] {
+                    fk += o.0;
+                    if T::ACTIVE {
+                        tk += o.1.t_i();
+                    }
+                }
+                for &q in &l.rev[c..d] {
+                    let o = &pairs[q as usize];
+                    fk -= o.0;
+                    if T::ACTIVE {
+                        tk += o.1.t_j();
+                    }
+                }
+                *f = fk;
+                *t = tk;
+            });
+        if let Some(kf) = out.by_kind.as_mut() {
+            let kinds = &self.kinds;
+            for (slot, buf) in [&mut kf.contact, &mut kf.cohesion, &mut kf.friction]
+                .into_iter()
+                .enumerate()
+            {
+                buf.par_iter_mut()
+                    .enumerate()
+                    .with_min_len(1024)
+                    .for_each(|(k, f)| {
+                        let (a, b) = (l.row[k] as usize, l.row[k + 1] as usize);
+                        let (c, d) = (l.rev_start[k] as usize, l.rev_start[k + 1] as usize);
+                        let mut fk = Vec3::zeros();
+                        for o in &kinds[a..b] {
+                            fk += o[slot];
+                        }
+                        for &q in &l.rev[c..d] {
+                            fk -= kinds[q as usize][slot];
+                        }
+                        *f = fk;
+                    });
+            }
+        }
+    }
+}
+
+impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T> {
+    fn name(&self) -> String {
+        let mut s = N::NAME.to_string();
+        if C::ACTIVE {
+            s += "+";
+            s += C::NAME;
+        }
+        if T::ACTIVE {
+            s += "+";
+            s += T::NAME;
+        }
+        s
+    }
+
+    fn compute(
+        &mut self,
+        p: &Particles,
+        domain: &PeriodicBox,
+        dt: f64,
+        out: &mut Forces,
+        events: Option<&mut Vec<ContactEvent>>,
+    ) -> PairStats {
+        let rebuilt = self.list.needs_rebuild(&p.pos, domain);
+        if rebuilt {
+            self.rebuild(p, domain);
+        }
+        let split = out.by_kind.is_some();
+        if split {
+            self.kinds.resize(self.list.len(), [Vec3::zeros(); 3]);
+        }
+        let mut hist = std::mem::take(&mut self.hist);
+        let mut outb = std::mem::take(&mut self.out);
+        let mut kinds = std::mem::take(&mut self.kinds);
+        let mut now = vec![false; self.list.len()];
+        let this = &*self;
+        let (pi, pj) = (&this.list.pi, &this.list.pj);
+        let worst = if split {
+            outb.par_iter_mut()
+                .zip(kinds.par_iter_mut())
+                .zip(hist.par_iter_mut())
+                .zip(now.par_iter_mut())
+                .enumerate()
+                .with_min_len(512)
+                .map(|(q, (((o, kd), h), t))| {
+                    let r = this.pair(p, domain, pi[q] as usize, pj[q] as usize, h, dt);
+                    *o = (r.f_contact + r.f_cohesion + r.f_friction, r.torque);
+                    *kd = [r.f_contact, r.f_cohesion, r.f_friction];
+                    *t = r.touching;
+                    (r.overlap, q)
+                })
+                .reduce(|| (0.0, 0), worst_of)
+        } else {
+            outb.par_iter_mut()
+                .zip(hist.par_iter_mut())
+                .zip(now.par_iter_mut())
+                .enumerate()
+                .with_min_len(512)
+                .map(|(q, ((o, h), t))| {
+                    let r = this.pair(p, domain, pi[q] as usize, pj[q] as usize, h, dt);
+                    *o = (r.f_contact + r.f_cohesion + r.f_friction, r.torque);
+                    *t = r.touching;
+                    (r.overlap, q)
+                })
+                .reduce(|| (0.0, 0), worst_of)
+        };
+        self.hist = hist;
+        self.out = outb;
+        self.kinds = kinds;
+
+        let mut stats = PairStats {
+            max_overlap: worst.0,
+            rebuilt,
+            ..Default::default()
+        };
+        if !self.list.is_empty() {
+            stats.worst_pair = (self.list.pi[worst.1], self.list.pj[worst.1]);
+        }
+        let mut events = events;
+        for (q, (&was, &is)) in self.touching.iter().zip(&now).enumerate() {
+            stats.contacts += is as usize;
+            if was != is {
+                if is {
+                    stats.began += 1;
+                } else {
+                    stats.ended += 1;
+                }
+                if let Some(ev) = events.as_deref_mut() {
+                    let (i, j) = (self.list.pi[q] as usize, self.list.pj[q] as usize);
+                    let v_n = domain
+                        .min_image(p.pos[i] - p.pos[j])
+                        .normalize()
+                        .dot(&(p.vel[i] - p.vel[j]));
+                    ev.push(ContactEvent {
+                        id_i: p.id[i],
+                        id_j: p.id[j],
+                        began: is,
+                        v_n,
+                    });
+                }
+            }
+        }
+        self.touching = now;
+        self.gather(out);
+        stats
+    }
+
+    fn energy(&self, p: &Particles, domain: &PeriodicBox) -> PairEnergy {
+        let mut e = PairEnergy::default();
+        for q in 0..self.list.len() {
+            let (g, _, _) = self.geom(
+                p,
+                domain,
+                self.list.pi[q] as usize,
+                self.list.pj[q] as usize,
+            );
+            if g.delta > 0.0 {
+                e.elastic += self.normal.energy(&g);
+                e.tangential += self.tangential.energy(&g, &self.hist[q]);
+            }
+            if C::ACTIVE && g.gap < self.list.reach {
+                e.cohesive += self.cohesion.energy(&g);
+            }
+        }
+        e
+    }
+
+    fn table(&self) -> Vec<Resolved> {
+        let mut t = self.normal.table();
+        t.extend(self.cohesion.table());
+        t.extend(self.tangential.table());
+        t
+    }
+
+    fn reach(&self) -> f64 {
+        self.list.reach
+    }
+
+    fn list(&self) -> &VerletList {
+        &self.list
+    }
+
+    fn history(&self, p: &Particles) -> Vec<PairHistory> {
+        (0..self.list.len())
+            .filter(|&q| self.touching[q])
+            .map(|q| PairHistory {
+                id_i: p.id[self.list.pi[q] as usize],
+                id_j: p.id[self.list.pj[q] as usize],
+                touching: true,
+                history: T::history_to_array(&self.hist[q]),
+            })
+            .collect()
+    }
+
+    fn restore_history(&mut self, p: &Particles, domain: &PeriodicBox, h: &[PairHistory]) {
+        self.list = VerletList::new(self.list.reach, self.list.skin);
+        self.rebuild(p, domain);
+        let index: std::collections::HashMap<u64, u32> =
+            p.id.iter()
+                .enumerate()
+                .map(|(k, &id)| (id, k as u32))
+                .collect();
+        for e in h {
+            let (Some(&a), Some(&b)) = (index.get(&e.id_i), index.get(&e.id_j)) else {
+                continue;
+            };
+            let (i, j) = (a.min(b), a.max(b));
+            let (s, t) = (
+                self.list.row[i as usize] as usize,
+                self.list.row[i as usize + 1] as usize,
+            );
+            if let Ok(k) = self.list.pj[s..t].binary_search(&j) {
+                self.touching[s + k] = e.touching;
+                self.hist[s + k] = T::history_from_array(e.history);
+            }
+        }
+    }
+}
+
+fn worst_of(a: (f64, usize), b: (f64, usize)) -> (f64, usize) {
+    // Ties go to the lower pair index so the report does not depend on the thread count.
+    if b.0 > a.0 || (b.0 == a.0 && b.1 < a.1) {
+        b
+    } else {
+        a
+    }
+}

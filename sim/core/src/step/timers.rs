@@ -1,0 +1,49 @@
+//! Wall-clock time per stage of the step, reported in `run/end` and `grains bench`.
+
+use std::time::{Duration, Instant};
+
+/// Accumulated time per stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageTimers {
+    /// First half-kick.
+    pub kick: Duration,
+    /// Drift and wrap.
+    pub drift: Duration,
+    /// Pair forces including neighbour refresh, and body forces.
+    pub forces: Duration,
+    /// Second half-kick and clock.
+    pub kick2: Duration,
+    /// Guard and event emission.
+    pub guard: Duration,
+    /// Steps timed.
+    pub steps: u64,
+    /// Neighbour-list rebuilds.
+    pub rebuilds: u64,
+}
+
+impl StageTimers {
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn add(
+        &mut self,
+        t0: Instant,
+        t1: Instant,
+        t2: Instant,
+        t3: Instant,
+        t4: Instant,
+        t5: Instant,
+        rebuilt: bool,
+    ) {
+        self.kick += t1 - t0;
+        self.drift += t2 - t1;
+        self.forces += t3 - t2;
+        self.kick2 += t4 - t3;
+        self.guard += t5 - t4;
+        self.steps += 1;
+        self.rebuilds += rebuilt as u64;
+    }
+
+    /// Total timed wall time.
+    pub fn total(&self) -> Duration {
+        self.kick + self.drift + self.forces + self.kick2 + self.guard
+    }
+}

@@ -1,0 +1,124 @@
+//! Bad scene input is refused before anything is simulated, with file, line, key and range.
+
+use grains_core::scene::Scene;
+
+const BASE: &str = "[domain]\nsolid_fraction = 0.1\n[particles]\ncount = 50\ndiameter = 1.0\ndensity = 1.0\n\
+[initial]\ntemperature = 1.0\n[effects.contact]\nmodel = \"lsd\"\nstiffness = 1e5\nrestitution = 0.9\n\
+[effects.cohesion]\nmodel = \"vdw_well\"\nha0 = 0.5\nd0_ratio = 100.0\n[time]\nsteps = 10\n";
+
+fn err(text: &str) -> String {
+    match Scene::parse("scene.toml", text).and_then(|s| s.build()) {
+        Ok(_) => panic!("scene was accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn check(text: &str, wants: &[&str]) {
+    let e = err(text);
+    println!("{e}");
+    for w in wants {
+        assert!(e.contains(w), "error '{e}' lacks '{w}'");
+    }
+}
+
+#[test]
+fn the_base_scene_builds() {
+    Scene::parse("scene.toml", BASE).unwrap().build().unwrap();
+}
+
+#[test]
+fn negative_diameter() {
+    check(
+        &BASE.replace("diameter = 1.0", "diameter = -1.0"),
+        &["scene.toml:5:", "particles.diameter", "allowed: > 0"],
+    );
+}
+
+#[test]
+fn fraction_above_random_placement() {
+    check(
+        &BASE.replace("solid_fraction = 0.1", "solid_fraction = 0.5"),
+        &[
+            "scene.toml:2:",
+            "domain.solid_fraction",
+            "allowed: <= 0.350",
+        ],
+    );
+    check(
+        &BASE.replace("solid_fraction = 0.1", "solid_fraction = 0.9"),
+        &["domain.solid_fraction", "(0, 0.74)"],
+    );
+}
+
+#[test]
+fn restitution_out_of_range() {
+    check(
+        &BASE.replace("restitution = 0.9", "restitution = 1.2"),
+        &[
+            "scene.toml:12:",
+            "effects.contact.restitution",
+            "0 <= restitution <= 1",
+        ],
+    );
+}
+
+#[test]
+fn well_cutoff_shorter_than_d0() {
+    check(
+        &format!("{BASE}").replace("d0_ratio = 100.0", "d0_ratio = 100.0\ncutoff = 0.5"),
+        &["scene.toml:17:", "effects.cohesion.cutoff", "cutoff > 1"],
+    );
+}
+
+#[test]
+fn time_step_with_fewer_than_ten_steps_per_contact() {
+    check(
+        &BASE.replace("steps = 10", "steps = 10\ndt = 1e-3"),
+        &["time.dt", "at least 10 are needed"],
+    );
+}
+
+#[test]
+fn explicit_dt_above_policy_warns() {
+    let b = Scene::parse(
+        "scene.toml",
+        &BASE.replace("steps = 10", "steps = 10\ndt = 1.4e-4"),
+    )
+    .unwrap()
+    .build()
+    .unwrap();
+    println!("{:?}", b.table.warnings);
+    assert!(b
+        .table
+        .warnings
+        .iter()
+        .any(|w| w.contains("exceeds the policy value")));
+}
+
+#[test]
+fn unknown_effect_names() {
+    check(
+        &BASE.replace("model = \"lsd\"", "model = \"hertzz\""),
+        &[
+            "scene.toml:10:",
+            "unknown normal law 'hertzz'",
+            "known: lsd, hertz, kk",
+        ],
+    );
+    check(
+        &BASE.replace("[effects.cohesion]", "[effects.lubrication]"),
+        &["unknown effect section 'lubrication'"],
+    );
+    check(
+        &BASE.replace("restitution = 0.9", "restitution = 0.9\nstifness = 2"),
+        &["effects.contact", "unknown field `stifness`"],
+    );
+}
+
+#[test]
+fn unknown_top_level_key_has_its_line() {
+    check(
+        &format!("{BASE}colour = 3\n"),
+        &["scene.toml:", "unknown field `colour`"],
+    );
+}

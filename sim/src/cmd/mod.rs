@@ -1,0 +1,28 @@
+//! One file per subcommand; each exposes `exec(args) -> anyhow::Result<ExitCode>`.
+
+pub mod collide;
+pub mod effects;
+pub mod run;
+pub mod scene;
+
+use grains_core::scene::Scene;
+use std::path::Path;
+
+/// The scene `grains run` uses without arguments.
+pub const DEFAULT_SCENE: &str = include_str!("../../scenes/cooling-small.toml");
+/// Its name in messages.
+pub const DEFAULT_SCENE_PATH: &str = "sim/scenes/cooling-small.toml (embedded)";
+
+/// Loads the given scene, or the embedded default.
+pub fn load_scene(path: Option<&Path>) -> Result<Scene, grains_core::scene::SceneError> {
+    match path {
+        Some(p) => Scene::load(p),
+        None => Scene::parse(DEFAULT_SCENE_PATH, DEFAULT_SCENE),
+    }
+}
+
+/// True when progress bars may be drawn (a terminal, and not under CI).
+pub fn interactive() -> bool {
+    use std::io::IsTerminal;
+    std::env::var_os("CI").is_none() && std::io::stderr().is_terminal()
+}

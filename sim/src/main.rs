@@ -1,0 +1,41 @@
+//! The `grains` command: parses, sets up tracing, dispatches, maps the outcome to an exit code
+//! (0 completed, 1 failed, 2 bad input, 3 unstable, 130 interrupted; STYLE §2.9).
+
+mod cli;
+mod cmd;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = cli::Cli::parse();
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(cli.log.level()));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .init();
+    if let Some(t) = cli.threads {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+        {
+            eprintln!("error: --threads {t}: {e}");
+            return ExitCode::from(2);
+        }
+    }
+    let res = match cli.command {
+        cli::Command::Run(a) => cmd::run::exec(a),
+        cli::Command::Collide(a) => cmd::collide::exec(a),
+        cli::Command::Effects(a) => cmd::effects::exec(a),
+        cli::Command::Scene(a) => cmd::scene::exec(a),
+    };
+    match res {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
