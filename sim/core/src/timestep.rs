@@ -97,7 +97,7 @@ pub fn choose(
         None => policy_dt,
         Some(dt) => {
             let steps = s.t_c_max / dt;
-            if !(dt > 0.0) || steps < 10.0 {
+            if dt.is_nan() || dt <= 0.0 || steps < 10.0 {
                 return Err(TimeStepError {
                     dt,
                     t_c: s.t_c_max,

@@ -65,7 +65,7 @@ fn restitution_out_of_range() {
 #[test]
 fn well_cutoff_shorter_than_d0() {
     check(
-        &format!("{BASE}").replace("d0_ratio = 100.0", "d0_ratio = 100.0\ncutoff = 0.5"),
+        &BASE.replace("d0_ratio = 100.0", "d0_ratio = 100.0\ncutoff = 0.5"),
         &["scene.toml:17:", "effects.cohesion.cutoff", "cutoff > 1"],
     );
 }

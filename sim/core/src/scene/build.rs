@@ -31,11 +31,7 @@ impl ResolvedTable {
 
 impl std::fmt::Display for ResolvedTable {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        writeln!(
-            f,
-            "{:<20} {:>14}  {:<8} {}",
-            "quantity", "value", "unit", "note"
-        )?;
+        writeln!(f, "{:<20} {:>14}  {:<8} note", "quantity", "value", "unit")?;
         for r in &self.rows {
             writeln!(
                 f,
@@ -76,6 +72,9 @@ pub struct Built {
     pub equilibration_collisions: f64,
 }
 
+/// Radius, mass and species index per particle.
+type ParticleTable = (Vec<f64>, Vec<f64>, Vec<u32>);
+
 const SLOTS: [&str; 4] = ["contact", "cohesion", "friction", "gravity"];
 
 impl Scene {
@@ -96,7 +95,7 @@ impl Scene {
     }
 
     /// Radii and masses per particle, from the monodisperse keys or the species table.
-    fn particle_table(&self) -> Result<(Vec<f64>, Vec<f64>, Vec<u32>), SceneError> {
+    fn particle_table(&self) -> Result<ParticleTable, SceneError> {
         let p = &self.file.particles;
         if p.count == 0 {
             return Err(self.err(
@@ -366,7 +365,7 @@ impl Scene {
             step: 0,
         };
         let eq = f.initial.equilibrate_collisions.unwrap_or(0.0);
-        if !(eq >= 0.0) {
+        if eq.is_nan() || eq < 0.0 {
             return Err(self.err(
                 "initial",
                 Some("equilibrate_collisions"),

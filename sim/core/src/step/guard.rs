@@ -76,7 +76,7 @@ impl GuardConfig {
                 },
             });
         }
-        if self.finite_every > 0 && w.step % self.finite_every == 0 {
+        if self.finite_every > 0 && w.step.is_multiple_of(self.finite_every) {
             let p = &w.particles;
             let bad: Vec<u64> = (0..p.len())
                 .filter(|&k| {
