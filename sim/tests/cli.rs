@@ -3,8 +3,16 @@
 use std::process::Command;
 
 fn grains(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_grains")).args(args).env("CI", "true").output().expect("grains runs");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = Command::new(env!("CARGO_BIN_EXE_grains"))
+        .args(args)
+        .env("CI", "true")
+        .output()
+        .expect("grains runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 /// Table rows (after the header line starting with `param`), split on whitespace.
@@ -40,8 +48,21 @@ fn collide_kk_sweep_writes_csv() {
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("sweep.csv");
     let (code, out, err) = grains(&[
-        "collide", "--model", "kk", "--restitution", "0.9", "--ha0", "2", "--bond", "1e-6", "--d0-ratio", "1e4",
-        "--sweep", "ha0=0.01..100:9", "--csv", csv.to_str().unwrap(),
+        "collide",
+        "--model",
+        "kk",
+        "--restitution",
+        "0.9",
+        "--ha0",
+        "2",
+        "--bond",
+        "1e-6",
+        "--d0-ratio",
+        "1e4",
+        "--sweep",
+        "ha0=0.01..100:9",
+        "--csv",
+        csv.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
     println!("{out}");
@@ -73,7 +94,8 @@ fn bad_scene_exits_2_naming_file_line_key() {
     let dir = std::env::temp_dir().join(format!("grains-bad-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("bad.toml");
-    let text = include_str!("../scenes/cooling-small.toml").replace("restitution = 0.7", "restitution = 1.7");
+    let text = include_str!("../scenes/cooling-small.toml")
+        .replace("restitution = 0.7", "restitution = 1.7");
     std::fs::write(&p, text).unwrap();
     let (code, _out, err) = grains(&["run", p.to_str().unwrap()]);
     println!("{err}");
@@ -88,7 +110,14 @@ fn bad_scene_exits_2_naming_file_line_key() {
 fn effects_list_names_every_law() {
     let (code, out, _) = grains(&["effects", "--list"]);
     assert_eq!(code, 0);
-    for name in ["lsd", "hertz", "kk", "vdw_well", "tangential_spring", "gravity"] {
+    for name in [
+        "lsd",
+        "hertz",
+        "kk",
+        "vdw_well",
+        "tangential_spring",
+        "gravity",
+    ] {
         assert!(out.contains(name), "{name} missing");
     }
 }

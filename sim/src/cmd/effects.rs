@@ -6,7 +6,10 @@ use std::process::ExitCode;
 
 /// Prints every law with its slot, keys and note section.
 pub fn exec(_args: EffectsArgs) -> anyhow::Result<ExitCode> {
-    println!("{:<10} {:<18} {:<16} summary / keys", "section", "model", "note");
+    println!(
+        "{:<10} {:<18} {:<16} summary / keys",
+        "section", "model", "note"
+    );
     for e in EFFECTS {
         println!(
             "{:<10} {:<18} {:<16} {}",

@@ -1,0 +1,107 @@
+//! `frame/particles`: one row per particle: id, species, radius, position, velocity, angular
+//! velocity, and (when asked for) the force on it split by effect kind.
+
+use super::{arr_f64, batch, f64_field, f64s, u32s, u64s, SchemaError};
+use arrow::array::{ArrayRef, RecordBatch, UInt32Array, UInt64Array};
+use arrow::datatypes::{DataType, Field};
+use grains_core::step::KindForces;
+use grains_core::{Particles, Vec3};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+const T: &str = "frame/particles";
+
+/// Vector columns, as `<name>_x`, `<name>_y`, `<name>_z`.
+fn vec_cols(name: &str, v: &[Vec3], out: &mut Vec<(Field, ArrayRef)>) {
+    for (k, ax) in ["x", "y", "z"].into_iter().enumerate() {
+        out.push((
+            f64_field(&format!("{name}_{ax}")),
+            arr_f64(v.iter().map(|p| p[k]).collect()),
+        ));
+    }
+}
+
+fn read_vec(b: &RecordBatch, name: &str) -> Result<Vec<Vec3>, SchemaError> {
+    let (x, y, z) = (
+        f64s(b, T, &format!("{name}_x"))?,
+        f64s(b, T, &format!("{name}_y"))?,
+        f64s(b, T, &format!("{name}_z"))?,
+    );
+    Ok((0..x.len()).map(|k| Vec3::new(x[k], y[k], z[k])).collect())
+}
+
+/// The frame of `p`; `forces` adds `f_contact_*`, `f_cohesion_*`, `f_friction_*`, `f_body_*`.
+pub fn encode(p: &Particles, forces: Option<&KindForces>) -> Result<RecordBatch, SchemaError> {
+    let mut cols: Vec<(Field, ArrayRef)> = vec![
+        (
+            Field::new("id", DataType::UInt64, false),
+            Arc::new(UInt64Array::from(p.id.clone())),
+        ),
+        (
+            Field::new("species", DataType::UInt32, false),
+            Arc::new(UInt32Array::from(p.species.clone())),
+        ),
+        (f64_field("radius"), arr_f64(p.radius.clone())),
+    ];
+    vec_cols("pos", &p.pos, &mut cols);
+    vec_cols("vel", &p.vel, &mut cols);
+    vec_cols("omega", &p.omega, &mut cols);
+    if let Some(f) = forces {
+        vec_cols("f_contact", &f.contact, &mut cols);
+        vec_cols("f_cohesion", &f.cohesion, &mut cols);
+        vec_cols("f_friction", &f.friction, &mut cols);
+        vec_cols("f_body", &f.body, &mut cols);
+    }
+    batch(T, cols, HashMap::new())
+}
+
+/// A decoded particle frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Stable ids.
+    pub id: Vec<u64>,
+    /// Species.
+    pub species: Vec<u32>,
+    /// Radii [m].
+    pub radius: Vec<f64>,
+    /// Positions [m].
+    pub pos: Vec<Vec3>,
+    /// Velocities [m/s].
+    pub vel: Vec<Vec3>,
+    /// Angular velocities [rad/s].
+    pub omega: Vec<Vec3>,
+    /// Per-kind forces, when the frame carries them.
+    pub forces: Option<KindForces>,
+}
+
+/// Reads a frame back.
+pub fn decode(b: &RecordBatch) -> Result<Frame, SchemaError> {
+    let forces = if b.column_by_name("f_contact_x").is_some() {
+        Some(KindForces {
+            contact: read_vec(b, "f_contact")?,
+            cohesion: read_vec(b, "f_cohesion")?,
+            friction: read_vec(b, "f_friction")?,
+            body: read_vec(b, "f_body")?,
+        })
+    } else {
+        None
+    };
+    Ok(Frame {
+        id: u64s(b, T, "id")?,
+        species: u32s(b, T, "species")?,
+        radius: f64s(b, T, "radius")?,
+        pos: read_vec(b, "pos")?,
+        vel: read_vec(b, "vel")?,
+        omega: read_vec(b, "omega")?,
+        forces,
+    })
+}
+
+impl Frame {
+    /// Granular temperature of the frame, Σ|v − ū|²/(3N) (equal masses), for quick checks.
+    pub fn temperature(&self) -> f64 {
+        let n = self.vel.len().max(1) as f64;
+        let u = self.vel.iter().fold(Vec3::zeros(), |a, v| a + v) / n;
+        self.vel.iter().map(|v| (v - u).norm_squared()).sum::<f64>() / (3.0 * n)
+    }
+}

@@ -1,0 +1,256 @@
+//! iceoryx2 transport: one publish-subscribe service of `[u8]` per topic, zero copy, no daemon.
+//!
+//! Each topic has two services: `<key>` for lossy subscribers (safe overflow: a slow reader
+//! loses the oldest samples, the publisher never waits) and `<key>!lossless` for lossless ones
+//! (no overflow, the publisher retries until delivered). The publisher writes to the lossless
+//! service only while it has subscribers. `run/start` keeps a history of one sample, so a
+//! subscriber that joins late receives the run description on connecting. Subscribers with a
+//! wildcard pattern discover matching services by listing them every 100 ms.
+
+use crate::bus::{Bus, BusError, Delivery, Publisher, Subscriber};
+use crate::topic::{streams, Topic, TopicPattern};
+use iceoryx2::port::publisher::Publisher as IoxPublisher;
+use iceoryx2::port::subscriber::Subscriber as IoxSubscriber;
+use iceoryx2::prelude::*;
+use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
+use iceoryx2::service::port_factory::PortFactory as _;
+use std::time::{Duration, Instant};
+
+const T: &str = "iox2";
+const LOSSLESS: &str = "!lossless";
+
+type Factory = PortFactory<ipc::Service, [u8], ()>;
+
+/// The iceoryx2 bus of this process.
+pub struct Iox2Bus {
+    node: Node<ipc::Service>,
+}
+
+impl Iox2Bus {
+    /// Creates the process's iceoryx2 node.
+    pub fn open() -> Result<Self, BusError> {
+        let node = NodeBuilder::new()
+            .create::<ipc::Service>()
+            .map_err(|e| BusError::Open {
+                transport: T,
+                message: format!("{e:?}"),
+            })?;
+        Ok(Self { node })
+    }
+
+    fn service(&self, name: &str, lossless: bool, history: usize) -> Result<Factory, BusError> {
+        let sn: ServiceName = name.try_into().map_err(|e| port_err(name, e))?;
+        self.node
+            .service_builder(&sn)
+            .publish_subscribe::<[u8]>()
+            .enable_safe_overflow(!lossless)
+            .subscriber_max_buffer_size(if lossless { 64 } else { 8 })
+            .history_size(history)
+            .max_subscribers(32)
+            .max_publishers(4)
+            .open_or_create()
+            .map_err(|e| port_err(name, e))
+    }
+}
+
+fn port_err(topic: &str, e: impl std::fmt::Debug) -> BusError {
+    BusError::Port {
+        transport: T,
+        topic: topic.into(),
+        message: format!("{e:?}"),
+    }
+}
+
+struct IoxPub {
+    key: String,
+    lossy: (Factory, IoxPublisher<ipc::Service, [u8], ()>),
+    lossless: (Factory, IoxPublisher<ipc::Service, [u8], ()>),
+}
+
+fn publisher_of(
+    f: &Factory,
+    key: &str,
+    lossless: bool,
+) -> Result<IoxPublisher<ipc::Service, [u8], ()>, BusError> {
+    f.publisher_builder()
+        .initial_max_slice_len(1 << 20)
+        .allocation_strategy(AllocationStrategy::PowerOfTwo)
+        .backpressure_strategy(if lossless {
+            BackpressureStrategy::RetryUntilDelivered
+        } else {
+            BackpressureStrategy::DiscardData
+        })
+        .create()
+        .map_err(|e| port_err(key, e))
+}
+
+fn send_on(
+    p: &IoxPublisher<ipc::Service, [u8], ()>,
+    key: &str,
+    bytes: &[u8],
+) -> Result<(), BusError> {
+    let err = |e: &dyn std::fmt::Debug| BusError::Send {
+        transport: T,
+        topic: key.into(),
+        message: format!("{e:?}"),
+    };
+    let sample = p.loan_slice_uninit(bytes.len()).map_err(|e| err(&e))?;
+    let sample = sample.write_from_slice(bytes);
+    sample.send().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+impl Publisher for IoxPub {
+    fn send(&mut self, bytes: &[u8]) -> Result<(), BusError> {
+        if self.lossless.0.dynamic_config().number_of_subscribers() > 0 {
+            send_on(&self.lossless.1, &self.key, bytes)?;
+        }
+        send_on(&self.lossy.1, &self.key, bytes)
+    }
+
+    fn subscribers(&self) -> usize {
+        self.lossy.0.dynamic_config().number_of_subscribers()
+            + self.lossless.0.dynamic_config().number_of_subscribers()
+    }
+
+    fn lossless_subscribers(&self) -> usize {
+        self.lossless.0.dynamic_config().number_of_subscribers()
+    }
+}
+
+struct IoxSub {
+    pattern: TopicPattern,
+    delivery: Delivery,
+    bus_node: Node<ipc::Service>,
+    ports: Vec<(String, Factory, IoxSubscriber<ipc::Service, [u8], ()>)>,
+    last_scan: Option<Instant>,
+    next: usize,
+}
+
+impl IoxSub {
+    fn scan(&mut self) -> Result<(), BusError> {
+        if self
+            .last_scan
+            .is_some_and(|t| t.elapsed() < Duration::from_millis(100))
+        {
+            return Ok(());
+        }
+        self.last_scan = Some(Instant::now());
+        let mut names = Vec::new();
+        ipc::Service::list(Config::global_config(), |s| {
+            names.push(s.static_details.name().as_str().to_string());
+            CallbackProgression::Continue
+        })
+        .map_err(|e| BusError::Receive {
+            transport: T,
+            topic: self.pattern.as_str().into(),
+            message: format!("{e:?}"),
+        })?;
+        for name in names {
+            let (key, lossless) = match name.strip_suffix(LOSSLESS) {
+                Some(k) => (k.to_string(), true),
+                None => (name.clone(), false),
+            };
+            if lossless != (self.delivery == Delivery::Lossless) || !self.pattern.matches(&key) {
+                continue;
+            }
+            if self.ports.iter().any(|p| p.0 == key) {
+                continue;
+            }
+            let Ok(sn) = ServiceName::new(&name) else {
+                continue;
+            };
+            let Ok(f) = self
+                .bus_node
+                .service_builder(&sn)
+                .publish_subscribe::<[u8]>()
+                .open()
+            else {
+                continue;
+            };
+            match f.subscriber_builder().create() {
+                Ok(s) => self.ports.push((key, f, s)),
+                Err(e) => tracing::warn!(topic = %key, error = ?e, "cannot subscribe"),
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Subscriber for IoxSub {
+    fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<(String, Vec<u8>)>, BusError> {
+        let t0 = Instant::now();
+        loop {
+            self.scan()?;
+            let n = self.ports.len();
+            for k in 0..n {
+                let idx = (self.next + k) % n;
+                let (key, _, port) = &self.ports[idx];
+                match port.receive() {
+                    Ok(Some(sample)) => {
+                        self.next = (idx + 1) % n.max(1);
+                        return Ok(Some((key.clone(), sample.payload().to_vec())));
+                    }
+                    Ok(None) => {}
+                    Err(e) => {
+                        return Err(BusError::Receive {
+                            transport: T,
+                            topic: key.clone(),
+                            message: format!("{e:?}"),
+                        })
+                    }
+                }
+            }
+            if t0.elapsed() >= timeout {
+                return Ok(None);
+            }
+            std::thread::sleep(Duration::from_micros(200));
+        }
+    }
+}
+
+impl Bus for Iox2Bus {
+    fn name(&self) -> &'static str {
+        T
+    }
+
+    fn publisher(&self, topic: &Topic) -> Result<Box<dyn Publisher>, BusError> {
+        let key = topic.key();
+        let history = if topic.stream() == streams::RUN_START {
+            1
+        } else {
+            0
+        };
+        let lossy = self.service(&key, false, history)?;
+        let lossless = self.service(&format!("{key}{LOSSLESS}"), true, history)?;
+        let lp = publisher_of(&lossy, &key, false)?;
+        let lq = publisher_of(&lossless, &key, true)?;
+        Ok(Box::new(IoxPub {
+            key,
+            lossy: (lossy, lp),
+            lossless: (lossless, lq),
+        }))
+    }
+
+    fn subscriber(
+        &self,
+        pattern: &TopicPattern,
+        delivery: Delivery,
+    ) -> Result<Box<dyn Subscriber>, BusError> {
+        let node = NodeBuilder::new()
+            .create::<ipc::Service>()
+            .map_err(|e| BusError::Open {
+                transport: T,
+                message: format!("{e:?}"),
+            })?;
+        let _ = &self.node;
+        Ok(Box::new(IoxSub {
+            pattern: pattern.clone(),
+            delivery,
+            bus_node: node,
+            ports: Vec::new(),
+            last_scan: None,
+            next: 0,
+        }))
+    }
+}
