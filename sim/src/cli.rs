@@ -29,21 +29,24 @@ pub struct LogArgs {
 }
 
 impl LogArgs {
-    /// The tracing filter level these flags ask for.
-    pub fn level(&self) -> &'static str {
-        match (self.quiet, self.verbose) {
+    /// The tracing filter these flags ask for: grains at the chosen level, the transports'
+    /// own logs at warn.
+    pub fn level(&self) -> String {
+        let l = match (self.quiet, self.verbose) {
             (true, _) => "warn",
             (false, 0) => "info",
             (false, 1) => "debug",
             _ => "trace",
-        }
+        };
+        format!("warn,grains={l},grains_core={l},grains_stream={l}")
     }
 }
 
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a scene (default: the embedded cooling-gas scene) and print its energy history.
+    /// Run a scene (default: the embedded cooling-gas scene), publish it on the bus, print its
+    /// energy history.
     Run(RunArgs),
     /// Simulate head-on binary collisions and compare with the exact solutions (ch2 §5).
     Collide(CollideArgs),
@@ -51,6 +54,12 @@ pub enum Command {
     Effects(EffectsArgs),
     /// Resolve a scene and print its parameter table, or explain the scene keys.
     Scene(SceneArgs),
+    /// Continue a run from a checkpoint file, bit-identically.
+    Resume(ResumeArgs),
+    /// Print the decoded messages of a topic as text (like `ros2 topic echo`).
+    Echo(EchoArgs),
+    /// List the topics being published, with message rates and sizes.
+    Topics(TopicsArgs),
 }
 
 /// `grains run`.
@@ -61,9 +70,88 @@ pub struct RunArgs {
     /// Override the number of steps of the scene.
     #[arg(long)]
     pub steps: Option<u64>,
-    /// Print the total energy every this many steps (default: the scene's output cadence).
+    /// Publish a frame (and print a row) every this many steps (default: the scene's `[output] every`).
     #[arg(long)]
     pub every: Option<u64>,
+    #[command(flatten)]
+    pub publish: PublishArgs,
+}
+
+/// Publishing flags shared by `grains run` and `grains resume`.
+#[derive(Debug, Args)]
+pub struct PublishArgs {
+    #[command(flatten)]
+    pub bus: grains_stream::args::BusArgs,
+    /// Run id used in the topics grains/<run-id>/... (default: <scene name>-<unix time>-<pid>).
+    #[arg(long)]
+    pub run_id: Option<String>,
+    /// Wait (up to --wait-timeout) until this many subscribers follow frame/particles before the
+    /// first frame. Child processes started with --analyze/--record/--view are waited for anyway.
+    #[arg(long, default_value_t = 0)]
+    pub wait_subscribers: usize,
+    /// Seconds to wait for subscribers.
+    #[arg(long, default_value_t = 30.0)]
+    pub wait_timeout: f64,
+    /// Publish a checkpoint every this many steps (0: only the final one).
+    #[arg(long, default_value_t = 0)]
+    pub checkpoint_every: u64,
+    /// Also write the final checkpoint to this file (Arrow IPC, readable by `grains resume`).
+    #[arg(long)]
+    pub checkpoint: Option<PathBuf>,
+    /// Start `grains-analyze` for these analyzers (comma-separated) on the same bus.
+    #[arg(long, value_delimiter = ',')]
+    pub analyze: Vec<String>,
+    /// Start `grains-record` writing into this directory.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Start `grains-view` (Rerun) next to the run.
+    #[arg(long)]
+    pub view: bool,
+}
+
+/// `grains resume`.
+#[derive(Debug, Args)]
+pub struct ResumeArgs {
+    /// Checkpoint file written by `grains run --checkpoint FILE`.
+    #[arg(value_name = "CHECKPOINT")]
+    pub from: PathBuf,
+    /// Steps to run from the checkpoint (default: what remains of the scene's steps).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Publish a frame every this many steps (default: the scene's cadence).
+    #[arg(long)]
+    pub every: Option<u64>,
+    #[command(flatten)]
+    pub publish: PublishArgs,
+}
+
+/// `grains echo`.
+#[derive(Debug, Args)]
+pub struct EchoArgs {
+    /// Topic or pattern, e.g. grains/*/run/start or grains/myrun/** (a bare stream such as
+    /// frame/particles means grains/*/frame/particles).
+    pub topic: String,
+    #[command(flatten)]
+    pub bus: grains_stream::args::BusArgs,
+    /// Exit after this many messages (0: until Ctrl-C or --timeout).
+    #[arg(long, default_value_t = 0)]
+    pub count: u64,
+    /// Exit after this many seconds without a message (0: never).
+    #[arg(long, default_value_t = 0.0)]
+    pub timeout: f64,
+    /// Receive losslessly (the publisher waits for this process).
+    #[arg(long)]
+    pub lossless: bool,
+}
+
+/// `grains topics`.
+#[derive(Debug, Args)]
+pub struct TopicsArgs {
+    #[command(flatten)]
+    pub bus: grains_stream::args::BusArgs,
+    /// Seconds to listen before printing the table.
+    #[arg(long, default_value_t = 2.0)]
+    pub seconds: f64,
 }
 
 /// `grains collide`.

@@ -3,6 +3,7 @@
 
 mod cli;
 mod cmd;
+mod runner;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -30,6 +31,9 @@ fn main() -> ExitCode {
         cli::Command::Collide(a) => cmd::collide::exec(a),
         cli::Command::Effects(a) => cmd::effects::exec(a),
         cli::Command::Scene(a) => cmd::scene::exec(a),
+        cli::Command::Resume(a) => cmd::resume::exec(a),
+        cli::Command::Echo(a) => cmd::echo::exec(a),
+        cli::Command::Topics(a) => cmd::topics::exec(a),
     };
     match res {
         Ok(code) => code,

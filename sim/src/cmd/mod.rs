@@ -1,9 +1,13 @@
 //! One file per subcommand; each exposes `exec(args) -> anyhow::Result<ExitCode>`.
 
+pub mod children;
 pub mod collide;
+pub mod echo;
 pub mod effects;
+pub mod resume;
 pub mod run;
 pub mod scene;
+pub mod topics;
 
 use grains_core::scene::Scene;
 use std::path::Path;

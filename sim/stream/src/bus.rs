@@ -80,6 +80,9 @@ pub trait Publisher {
     fn lossless_subscribers(&self) -> usize {
         0
     }
+    /// Lets the transport catch up with subscribers that joined (iceoryx2 delivers the kept
+    /// history then). Called by the outlet before each send.
+    fn refresh(&mut self) {}
 }
 
 /// Receives raw payloads from every topic matching a pattern.
@@ -150,16 +153,20 @@ impl<'b> Outlet<'b> {
     ) -> Result<u64, BusError> {
         self.declare(stream)?;
         let run_id = self.run_id.clone();
-        let entry = self.pubs.get_mut(stream).expect("declared above");
+        let seq = self.pubs.get(stream).expect("declared above").1;
         let header = Header {
             run_id,
             stream: stream.to_string(),
-            seq: entry.1,
+            seq,
             step,
             time,
             wall_time: wall_clock(),
         };
         self.buf.clear();
+        for (_, (p, _)) in self.pubs.iter_mut() {
+            p.refresh();
+        }
+        let entry = self.pubs.get_mut(stream).expect("declared above");
         crate::codec::encode_into(&header, batch, &mut self.buf).map_err(|e| BusError::Encode {
             topic: stream.into(),
             message: e.0,
@@ -180,6 +187,16 @@ impl<'b> Outlet<'b> {
         m.into_iter().map(|(k, v)| (k.clone(), v)).collect()
     }
 
+    /// Declares every stream a run publishes, so subscribers can find them all before the first
+    /// message.
+    pub fn declare_run_streams(&mut self) -> Result<(), BusError> {
+        use crate::topic::streams::*;
+        for s in [RUN_START, PARTICLES, CONTACTS, CHECKPOINT, RUN_END, LOG] {
+            self.declare(s)?;
+        }
+        Ok(())
+    }
+
     /// Waits until every stream in `streams` has at least `n` subscribers, or `timeout` passes.
     pub fn wait_for_subscribers(
         &mut self,
@@ -192,6 +209,9 @@ impl<'b> Outlet<'b> {
         }
         let t0 = Instant::now();
         while t0.elapsed() < timeout {
+            for (_, (p, _)) in self.pubs.iter_mut() {
+                p.refresh();
+            }
             if streams.iter().all(|s| self.subscribers(s) >= n) {
                 return Ok(true);
             }

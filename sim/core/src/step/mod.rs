@@ -161,15 +161,21 @@ impl Stepper {
         stats
     }
 
+    /// Evaluates the forces of the current state unless they are known already (after a step,
+    /// or restored from a checkpoint with [`Stepper::set_forces`]).
+    pub fn ensure_primed(&mut self, world: &World) {
+        if !self.primed {
+            self.prime(world);
+        }
+    }
+
     /// One velocity-Verlet step.
     pub fn step(
         &mut self,
         world: &mut World,
         sink: &mut impl StepSink,
     ) -> Result<StepReport, Instability> {
-        if !self.primed {
-            self.prime(world);
-        }
+        self.ensure_primed(world);
         let dt = self.dt;
         let t0 = Instant::now();
         integrate::half_kick(&mut world.particles, &self.forces, dt);

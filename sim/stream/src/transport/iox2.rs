@@ -11,6 +11,7 @@ use crate::bus::{Bus, BusError, Delivery, Publisher, Subscriber};
 use crate::topic::{streams, Topic, TopicPattern};
 use iceoryx2::port::publisher::Publisher as IoxPublisher;
 use iceoryx2::port::subscriber::Subscriber as IoxSubscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
 use iceoryx2::service::port_factory::PortFactory as _;
@@ -29,6 +30,8 @@ pub struct Iox2Bus {
 impl Iox2Bus {
     /// Creates the process's iceoryx2 node.
     pub fn open() -> Result<Self, BusError> {
+        // iceoryx2 warns when no config file exists; the defaults are what grains wants.
+        set_log_level_from_env_or(LogLevel::Error);
         let node = NodeBuilder::new()
             .create::<ipc::Service>()
             .map_err(|e| BusError::Open {
@@ -115,6 +118,12 @@ impl Publisher for IoxPub {
 
     fn lossless_subscribers(&self) -> usize {
         self.lossless.0.dynamic_config().number_of_subscribers()
+    }
+
+    fn refresh(&mut self) {
+        // Delivers the history (run/start) to subscribers that connected since the last send.
+        let _ = self.lossy.1.update_connections();
+        let _ = self.lossless.1.update_connections();
     }
 }
 

@@ -1,0 +1,95 @@
+//! Child processes started by `grains run --analyze/--record/--view` on the same bus. They are
+//! separate binaries found next to `grains`; the run waits until they subscribe before the first
+//! frame and lets them end on `run/end`.
+
+use crate::cli::PublishArgs;
+use anyhow::{bail, Context};
+use grains_stream::args::Role;
+use grains_stream::bus::Outlet;
+use grains_stream::topic::streams;
+use std::process::{Child, Command};
+use std::time::{Duration, Instant};
+
+/// The started children.
+pub struct Children(Vec<(String, Child)>);
+
+fn sibling(name: &str) -> anyhow::Result<std::path::PathBuf> {
+    let exe = std::env::current_exe().context("locating the grains executable")?;
+    let p = exe.with_file_name(name);
+    if !p.exists() {
+        bail!("{name} is not installed next to {} (build it with `cargo build --release --workspace`)", exe.display());
+    }
+    Ok(p)
+}
+
+/// Starts the requested children and waits for them (and for `--wait-subscribers`) to subscribe.
+pub fn launch(a: &PublishArgs, run_id: &str, out: &mut Outlet<'_>) -> anyhow::Result<Children> {
+    let mut kids = Vec::new();
+    let bus = a.bus.to_args(Role::Consumer);
+    for name in &a.analyze {
+        let c = Command::new(sibling("grains-analyze")?)
+            .arg(name)
+            .args(["--run", run_id])
+            .args(&bus)
+            .spawn()?;
+        kids.push((format!("grains-analyze {name}"), c));
+    }
+    if let Some(dir) = &a.record {
+        let c = Command::new(sibling("grains-record")?)
+            .args(["--run", run_id, "--dir"])
+            .arg(dir)
+            .args(&bus)
+            .spawn()?;
+        kids.push(("grains-record".to_string(), c));
+    }
+    if a.view {
+        let c = Command::new(sibling("grains-view")?)
+            .args(["--run", run_id, "--spawn"])
+            .args(&bus)
+            .spawn()?;
+        kids.push(("grains-view".to_string(), c));
+    }
+    let want = a.wait_subscribers.max(kids.len());
+    if want > 0 {
+        let ok = out.wait_for_subscribers(
+            &[streams::PARTICLES, streams::RUN_END],
+            want,
+            Duration::from_secs_f64(a.wait_timeout),
+        )?;
+        if !ok {
+            bail!(
+                "fewer than {want} subscribers on frame/particles after {} s",
+                a.wait_timeout
+            );
+        }
+    }
+    Ok(Children(kids))
+}
+
+impl Children {
+    /// Waits up to 30 s for the children to end after `run/end`, then stops the rest.
+    pub fn finish(&mut self) {
+        let t0 = Instant::now();
+        for (name, c) in &mut self.0 {
+            loop {
+                match c.try_wait() {
+                    Ok(Some(s)) => {
+                        if !s.success() {
+                            tracing::warn!("{name} exited with {s}");
+                        }
+                        break;
+                    }
+                    Ok(None) if t0.elapsed() < Duration::from_secs(30) => {
+                        std::thread::sleep(Duration::from_millis(20))
+                    }
+                    _ => {
+                        tracing::warn!("{name} did not end after run/end; stopping it");
+                        let _ = c.kill();
+                        let _ = c.wait();
+                        break;
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,328 @@
+//! The run loop of `grains run` and `grains resume`: step the world, publish `run/start`, frames
+//! at the scene's cadence, contact events, checkpoints and `run/end` through an [`Outlet`], stop
+//! on Ctrl-C, on a guard, or when a lossless subscriber is lost.
+
+use anyhow::Context;
+use grains_core::scene::Built;
+use grains_core::step::{ContactEvent, StepSink};
+use grains_stream::bus::Outlet;
+use grains_stream::schema::checkpoint::Checkpoint;
+use grains_stream::schema::run_end::{RunEnd, Status};
+use grains_stream::schema::run_start::{Param, RunStart};
+use grains_stream::schema::{checkpoint, contacts, log, particles, run_end, run_start};
+use grains_stream::topic::streams;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Collects contact events between frames.
+#[derive(Default)]
+struct Events {
+    on: bool,
+    list: Vec<contacts::Event>,
+    began: u64,
+}
+
+impl StepSink for Events {
+    fn wants_contacts(&self) -> bool {
+        self.on
+    }
+    fn contact(&mut self, step: u64, e: &ContactEvent) {
+        self.began += e.began as u64;
+        self.list.push(contacts::Event {
+            step,
+            began: e.began,
+            id_i: e.id_i,
+            id_j: e.id_j,
+            v_n: e.v_n,
+        });
+    }
+}
+
+/// What to do besides stepping.
+pub struct RunOptions {
+    /// Run id (topic segment).
+    pub run_id: String,
+    /// Scene text (for run/start and checkpoints).
+    pub scene_text: String,
+    /// Steps to take from the current state.
+    pub steps: u64,
+    /// Steps between frames.
+    pub every: u64,
+    /// Steps between checkpoints on the bus (0: only at the end).
+    pub checkpoint_every: u64,
+    /// Write the final checkpoint to this file.
+    pub checkpoint_file: Option<PathBuf>,
+    /// Set by Ctrl-C.
+    pub stop: Arc<AtomicBool>,
+    /// Print a table row at every frame.
+    pub print: bool,
+}
+
+fn params(b: &Built) -> Vec<Param> {
+    b.table
+        .rows
+        .iter()
+        .map(|r| Param {
+            name: r.name.clone(),
+            value: r.value,
+            unit: r.unit.into(),
+            note: r.note.into(),
+        })
+        .collect()
+}
+
+fn checkpoint_of(b: &Built, o: &RunOptions) -> Checkpoint {
+    let f = b.stepper.forces();
+    Checkpoint {
+        scene: o.scene_text.clone(),
+        run_id: o.run_id.clone(),
+        step: b.world.step,
+        time: b.world.time,
+        particles: b.world.particles.clone(),
+        force: f.force.clone(),
+        torque: f.torque.clone(),
+        history: b.stepper.kernel().history(&b.world.particles),
+    }
+}
+
+/// Runs `b` for `o.steps` steps, publishing on `out`. Returns the final status.
+pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Result<Status> {
+    let wall = Instant::now();
+    let start = RunStart {
+        run_id: o.run_id.clone(),
+        name: b.name.clone(),
+        kind: b.kind.clone(),
+        scene: o.scene_text.clone(),
+        seed: b.seed,
+        code_version: env!("CARGO_PKG_VERSION").into(),
+        n_particles: b.world.particles.len() as u64,
+        box_l: b.world.domain.lengths().into(),
+        dt: b.stepper.dt,
+        dt_limited_by: b.timestep.limited_by.into(),
+        steps: o.steps,
+        output_every: o.every,
+        params: params(b),
+        warnings: b.table.warnings.clone(),
+    };
+    let (step0, time0) = (b.world.step, b.world.time);
+    out.send(
+        streams::RUN_START,
+        step0,
+        time0,
+        &run_start::encode(&start)?,
+    )?;
+    let lines: Vec<(String, String)> = b
+        .table
+        .warnings
+        .iter()
+        .map(|w| ("warn".to_string(), w.clone()))
+        .collect();
+    if !lines.is_empty() {
+        out.send(streams::LOG, step0, time0, &log::encode(&lines)?)?;
+    }
+    b.stepper.ensure_primed(&b.world);
+    let e0 = b.stepper.energy(&b.world);
+    let t0 = b.world.particles.temperature();
+    out.send(
+        streams::PARTICLES,
+        step0,
+        time0,
+        &particles::encode(&b.world.particles, None)?,
+    )?;
+
+    let mut sink = Events {
+        on: true,
+        ..Default::default()
+    };
+    let bar = if crate::cmd::interactive() {
+        let pb = ProgressBar::new(o.steps);
+        pb.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} steps {per_sec} eta {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        pb
+    } else {
+        ProgressBar::hidden()
+    };
+    if o.print {
+        println!(
+            "{:>10} {:>12} {:>12} {:>14} {:>14} {:>9}",
+            "step", "time", "T/T0", "E_kin", "E_pair", "contacts"
+        );
+    }
+    let mut status = Status::Completed;
+    let mut message = String::new();
+    for k in 1..=o.steps {
+        if o.stop.load(Ordering::Relaxed) {
+            status = Status::Interrupted;
+            message = format!("interrupted at step {}", b.world.step);
+            break;
+        }
+        match b.stepper.step(&mut b.world, &mut sink) {
+            Ok(r) => {
+                if k % o.every == 0 || k == o.steps {
+                    let (w, step, time) = (&b.world, b.world.step, b.world.time);
+                    if let Err(e) = publish_frame(out, b, &mut sink, step, time) {
+                        status = Status::Failed;
+                        message = format!("publishing failed at step {step}: {e:#}");
+                        break;
+                    }
+                    if o.print {
+                        let p = &w.particles;
+                        let ek = p.kinetic_translational() + p.kinetic_rotational();
+                        let ep = b.stepper.kernel().energy(p, &w.domain).total();
+                        let t = p.temperature();
+                        bar.suspend(|| {
+                            println!(
+                                "{:>10} {:>12.5e} {:>12.6} {:>14.6e} {:>14.6e} {:>9}",
+                                step,
+                                time,
+                                if t0 > 0.0 { t / t0 } else { t },
+                                ek,
+                                ep,
+                                r.pairs.contacts
+                            )
+                        });
+                    }
+                }
+                if o.checkpoint_every > 0 && k % o.checkpoint_every == 0 && k != o.steps {
+                    out.send(
+                        streams::CHECKPOINT,
+                        b.world.step,
+                        b.world.time,
+                        &checkpoint::encode(&checkpoint_of(b, o))?,
+                    )?;
+                }
+            }
+            Err(e) => {
+                status = Status::Unstable;
+                message = e.to_string();
+                tracing::error!("{message}");
+                break;
+            }
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let cp = checkpoint_of(b, o);
+    let cp_batch = checkpoint::encode(&cp)?;
+    if let Err(e) = out.send(streams::CHECKPOINT, b.world.step, b.world.time, &cp_batch) {
+        status = Status::Failed;
+        message = format!("final checkpoint not published: {e}");
+    }
+    if let Some(path) = &o.checkpoint_file {
+        let header = grains_stream::header::Header {
+            run_id: o.run_id.clone(),
+            stream: streams::CHECKPOINT.into(),
+            seq: 0,
+            step: b.world.step,
+            time: b.world.time,
+            wall_time: grains_stream::header::wall_clock(),
+        };
+        let bytes = grains_stream::bus::encode_message(&header, &cp_batch)?;
+        std::fs::write(path, bytes)
+            .with_context(|| format!("writing checkpoint {}", path.display()))?;
+    }
+    let secs = wall.elapsed().as_secs_f64();
+    let end = RunEnd {
+        status,
+        message: message.clone(),
+        steps: b.world.step - step0,
+        wall_seconds: secs,
+        counts: out.counts(),
+    };
+    out.send(
+        streams::RUN_END,
+        b.world.step,
+        b.world.time,
+        &run_end::encode(&end)?,
+    )?;
+
+    let n = b.world.particles.len() as f64;
+    let e1 = b.stepper.energy(&b.world);
+    let tm = b.stepper.timers();
+    println!(
+        "run {} {}{}",
+        o.run_id,
+        status.name(),
+        if message.is_empty() {
+            String::new()
+        } else {
+            format!(": {message}")
+        }
+    );
+    println!(
+        "energy E/E0 = {:.6}, collisions per particle {:.3}",
+        e1 / e0,
+        2.0 * sink.began as f64 / n
+    );
+    let share = |d: Duration| 100.0 * d.as_secs_f64() / tm.total().as_secs_f64().max(1e-12);
+    println!(
+        "wall {secs:.3} s, {:.3e} particle-steps/s, {} list rebuilds; stage shares: kick {:.1}% drift {:.1}% forces {:.1}% kick2 {:.1}% guard+events {:.1}%",
+        n * (b.world.step - step0) as f64 / secs.max(1e-12),
+        tm.rebuilds,
+        share(tm.kick),
+        share(tm.drift),
+        share(tm.forces),
+        share(tm.kick2),
+        share(tm.guard)
+    );
+    for (s, c) in out.counts() {
+        tracing::debug!(stream = %s, messages = c, "published");
+    }
+    Ok(status)
+}
+
+fn publish_frame(
+    out: &mut Outlet<'_>,
+    b: &Built,
+    sink: &mut Events,
+    step: u64,
+    time: f64,
+) -> anyhow::Result<()> {
+    out.send(
+        streams::CONTACTS,
+        step,
+        time,
+        &contacts::encode(&sink.list)?,
+    )?;
+    sink.list.clear();
+    out.send(
+        streams::PARTICLES,
+        step,
+        time,
+        &particles::encode(&b.world.particles, b.stepper.forces().by_kind.as_ref())?,
+    )?;
+    Ok(())
+}
+
+/// Installs the Ctrl-C / SIGTERM handler and returns its flag.
+pub fn stop_flag() -> Arc<AtomicBool> {
+    let f = Arc::new(AtomicBool::new(false));
+    let g = f.clone();
+    if let Err(e) = ctrlc::set_handler(move || g.store(true, Ordering::Relaxed)) {
+        tracing::warn!("no Ctrl-C handler: {e}");
+    }
+    f
+}
+
+/// A run id from the scene name, the time and the process id.
+pub fn new_run_id(name: &str) -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let clean: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    format!("{clean}-{secs}-{}", std::process::id())
+}
