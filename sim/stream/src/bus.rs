@@ -89,6 +89,22 @@ pub trait Publisher {
 pub trait Subscriber {
     /// Waits up to `timeout` for the next payload, with its topic key.
     fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<(String, Vec<u8>)>, BusError>;
+
+    /// Waits up to `timeout` and lends the next payload to `f` without copying it where the
+    /// transport allows (iceoryx2 lends the shared-memory sample). True when one was received.
+    fn recv_with(
+        &mut self,
+        timeout: Duration,
+        f: &mut dyn FnMut(&str, &[u8]),
+    ) -> Result<bool, BusError> {
+        Ok(match self.recv_timeout(timeout)? {
+            Some((k, b)) => {
+                f(&k, &b);
+                true
+            }
+            None => false,
+        })
+    }
 }
 
 /// A message transport.

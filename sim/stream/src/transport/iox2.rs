@@ -188,6 +188,16 @@ impl IoxSub {
 
 impl Subscriber for IoxSub {
     fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<(String, Vec<u8>)>, BusError> {
+        let mut got = None;
+        self.recv_with(timeout, &mut |k, b| got = Some((k.to_string(), b.to_vec())))?;
+        Ok(got)
+    }
+
+    fn recv_with(
+        &mut self,
+        timeout: Duration,
+        f: &mut dyn FnMut(&str, &[u8]),
+    ) -> Result<bool, BusError> {
         let t0 = Instant::now();
         loop {
             self.scan()?;
@@ -198,7 +208,8 @@ impl Subscriber for IoxSub {
                 match port.receive() {
                     Ok(Some(sample)) => {
                         self.next = (idx + 1) % n.max(1);
-                        return Ok(Some((key.clone(), sample.payload().to_vec())));
+                        f(key, sample.payload());
+                        return Ok(true);
                     }
                     Ok(None) => {}
                     Err(e) => {
@@ -211,7 +222,7 @@ impl Subscriber for IoxSub {
                 }
             }
             if t0.elapsed() >= timeout {
-                return Ok(None);
+                return Ok(false);
             }
             std::thread::sleep(Duration::from_micros(200));
         }
