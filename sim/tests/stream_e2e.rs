@@ -358,3 +358,74 @@ fn malformed_message_is_rejected_and_echo_keeps_going() {
         "echo kept going after the malformed message"
     );
 }
+
+/// On zenoh a late joiner asks for run/start: the run's queryable answers with the description.
+#[test]
+fn zenoh_late_joiner_gets_run_start_on_request() {
+    let run = format!("e2ezlate{}", std::process::id());
+    let port = 18500 + (std::process::id() % 400) as u16;
+    let ep = format!("tcp/127.0.0.1:{port}");
+    let scene = scene_file(&run, &SCENE.replace("steps = 600", "steps = 6000"));
+    let mut child = spawn(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--run-id",
+        &run,
+        "--bus",
+        "zenoh",
+        "--zenoh-listen",
+        &ep,
+        "--wait-subscribers",
+        "1",
+    ]);
+    let bus = ZenohBus::open(&ZenohEndpoints {
+        connect: vec![ep],
+        ..Default::default()
+    })
+    .unwrap();
+    // The run waits for a subscriber of frames and run/end; this one lets it start.
+    let mut first = Inlet::new(
+        bus.subscriber(
+            &TopicPattern::new(&format!("grains/{run}/**")),
+            Delivery::Lossy,
+        )
+        .unwrap(),
+    );
+    let t0 = Instant::now();
+    let mut seen = None;
+    while seen.is_none() && t0.elapsed() < Duration::from_secs(60) {
+        if let Some(Received::Message(m, _)) =
+            first.recv_timeout(Duration::from_millis(20)).unwrap()
+        {
+            if m.header.stream == "frame/particles" && m.header.seq > 0 {
+                seen = Some(m.header.seq);
+            }
+        }
+    }
+    assert!(seen.is_some(), "frames flow");
+    let mut late = Inlet::new(
+        bus.subscriber(
+            &TopicPattern::new(&format!("grains/{run}/**")),
+            Delivery::Lossy,
+        )
+        .unwrap(),
+    );
+    let mut start = None;
+    while start.is_none() && t0.elapsed() < Duration::from_secs(60) {
+        if let Some(Received::Message(m, _)) = late.recv_timeout(Duration::from_millis(20)).unwrap()
+        {
+            if m.header.stream == "run/start" {
+                start = Some(run_start::decode(&m.header.run_id, &m.batch).unwrap());
+            }
+        }
+    }
+    let status = child.wait().unwrap();
+    assert!(status.success());
+    let start = start.expect("late joiner received run/start on request");
+    assert_eq!(start.n_particles, 400);
+    println!(
+        "zenoh late joiner: run/start of {} ({} params) received on request",
+        start.run_id,
+        start.params.len()
+    );
+}

@@ -20,7 +20,10 @@ fn gravity_free_fall_is_exact() {
     let mut want = x0 + Vec3::new(0.0, 0.0, -0.5 * 9.81 * t * t);
     b.world.domain.wrap(&mut want);
     let got = b.world.particles.pos[0];
-    println!("free fall over t = {t:.4}: z {:.12} vs {:.12}", got.z, want.z);
+    println!(
+        "free fall over t = {t:.4}: z {:.12} vs {:.12}",
+        got.z, want.z
+    );
     assert!((got - want).norm() < 1e-9);
     assert!((b.world.particles.vel[0].z + 9.81 * t).abs() < 1e-10);
 }
@@ -56,22 +59,45 @@ fn per_kind_forces_sum_to_the_total() {
 /// (`none`) the outcome is ε_c(Π) alone.
 #[test]
 fn well_variants_follow_their_references() {
-    let base = CollisionSpec { restitution: 0.9, bond: Some(1e-6), ha0: 1.0, d0_ratio: 1e4, max_contacts: 4, ..Default::default() };
+    let base = CollisionSpec {
+        restitution: 0.9,
+        bond: Some(1e-6),
+        ha0: 1.0,
+        d0_ratio: 1e4,
+        max_contacts: 4,
+        ..Default::default()
+    };
     let off = collide(&base).unwrap();
-    let sat = collide(&CollisionSpec { well: "saturated".into(), ..base.clone() }).unwrap();
-    let none = collide(&CollisionSpec { well: "none".into(), ..base.clone() }).unwrap();
+    let sat = collide(&CollisionSpec {
+        well: "saturated".into(),
+        ..base.clone()
+    })
+    .unwrap();
+    let none = collide(&CollisionSpec {
+        well: "none".into(),
+        ..base.clone()
+    })
+    .unwrap();
     println!(
         "offset: Pi {:.3e} eps_eff {:.4} (exact {:.4}); saturated: Pi {:.3e} eps_eff {:.4} (exact {:.4}); none: eps_eff {:.4} vs eps_c exact {:.4}",
         off.exact.pi, off.eps_eff, off.exact.eps_eff, sat.exact.pi, sat.eps_eff, sat.exact.eps_eff, none.eps_eff, none.exact.eps_c
     );
-    assert!((sat.exact.pi / off.exact.pi - 0.5).abs() < 0.01, "Pi ratio {}", sat.exact.pi / off.exact.pi);
+    assert!(
+        (sat.exact.pi / off.exact.pi - 0.5).abs() < 0.01,
+        "Pi ratio {}",
+        sat.exact.pi / off.exact.pi
+    );
     assert!((off.eps_eff / off.exact.eps_eff - 1.0).abs() < 0.03);
     assert!((sat.eps_eff / sat.exact.eps_eff - 1.0).abs() < 0.03);
     assert_eq!(none.exact.ha_eff, 0.0);
     // No well: the outcome is the contact restitution at Π (first order in Δt: force jump).
     let pi = none.exact.pi;
     let want = lsd_exact::contact(0.9, pi).epsilon;
-    assert!((none.eps_eff / want - 1.0).abs() < 0.03, "{} vs {want}", none.eps_eff);
+    assert!(
+        (none.eps_eff / want - 1.0).abs() < 0.03,
+        "{} vs {want}",
+        none.eps_eff
+    );
     assert_eq!(kinematic::eps_eff(want, 0.0), want);
 }
 
@@ -82,7 +108,11 @@ fn elastic_equilibration() {
     let text = "seed = 8\n[domain]\nsolid_fraction = 0.2\n[particles]\ncount = 500\ndiameter = 1.0\ndensity = 1.0\n[initial]\ntemperature = 2.0\nequilibrate_collisions = 3.0\n\
         [effects.contact]\nmodel = \"lsd\"\nstiffness = 1e5\nrestitution = 0.5\n[effects.cohesion]\nmodel = \"vdw_well\"\nha0 = 2.0\nd0_ratio = 100.0\n[time]\nsteps = 10\n";
     let b = Scene::parse("e.toml", text).unwrap().build().unwrap();
-    println!("equilibration: {:.3} collisions per particle, T = {}", b.equilibration_collisions, b.world.particles.temperature());
+    println!(
+        "equilibration: {:.3} collisions per particle, T = {}",
+        b.equilibration_collisions,
+        b.world.particles.temperature()
+    );
     assert!(b.equilibration_collisions >= 3.0 && b.equilibration_collisions < 3.1);
     assert!((b.world.particles.temperature() - 2.0).abs() < 1e-12);
     assert_eq!((b.world.step, b.world.time), (0, 0.0));

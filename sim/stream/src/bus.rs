@@ -294,6 +294,11 @@ impl Inlet {
             }
         };
         let expect = self.next_seq.get(&key).copied();
+        if expect.is_some_and(|e| msg.header.seq < e) {
+            // Already seen (a run/start fetched on request and then received live).
+            tracing::debug!(topic = %key, seq = msg.header.seq, "duplicate dropped");
+            return Ok(None);
+        }
         self.next_seq.insert(key.clone(), msg.header.seq + 1);
         if let Some(e) = expect {
             if msg.header.seq > e {

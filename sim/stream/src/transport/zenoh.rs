@@ -3,10 +3,14 @@
 //! Lossless publishers use `CongestionControl::Block`; lossless subscribers read from a FIFO
 //! channel (a full one makes the session, hence the publisher, wait), lossy subscribers from a
 //! ring channel (oldest dropped, the publisher never waits). The same payload bytes as on
-//! iceoryx2; a Python client needs only eclipse-zenoh and pyarrow.
+//! iceoryx2; a Python client needs only eclipse-zenoh and pyarrow. Late joiners get `run/start`
+//! on request: its publisher answers queries with the last description, and a new subscriber
+//! whose pattern covers `run/start` queries once before reading live samples.
 
 use crate::bus::{Bus, BusError, Delivery, Publisher, Subscriber};
-use crate::topic::{Topic, TopicPattern};
+use crate::topic::{streams, Topic, TopicPattern};
+use std::collections::VecDeque;
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 use zenoh::handlers::{FifoChannel, FifoChannelHandler, RingChannel, RingChannelHandler};
 use zenoh::qos::CongestionControl;
@@ -78,10 +82,17 @@ fn serde_json_list(v: &[String]) -> String {
 struct ZPub {
     key: String,
     p: zenoh::pubsub::Publisher<'static>,
+    /// For `run/start`: the last payload and the queryable that serves it.
+    last: Option<(Arc<Mutex<Option<Vec<u8>>>>, zenoh::query::Queryable<()>)>,
 }
 
 impl Publisher for ZPub {
     fn send(&mut self, bytes: &[u8]) -> Result<(), BusError> {
+        if let Some((last, _)) = &self.last {
+            if let Ok(mut l) = last.lock() {
+                *l = Some(bytes.to_vec());
+            }
+        }
         self.p
             .put(bytes.to_vec())
             .wait()
@@ -108,10 +119,15 @@ enum Handler {
 struct ZSub {
     pattern: String,
     h: Handler,
+    /// Replies to the `run/start` query, served first.
+    queued: VecDeque<(String, Vec<u8>)>,
 }
 
 impl Subscriber for ZSub {
     fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<(String, Vec<u8>)>, BusError> {
+        if let Some(m) = self.queued.pop_front() {
+            return Ok(Some(m));
+        }
         let r = match &self.h {
             Handler::Fifo(s) => s.handler().recv_timeout(timeout),
             Handler::Ring(s) => s.handler().recv_timeout(timeout),
@@ -148,7 +164,32 @@ impl Bus for ZenohBus {
                 topic: key.clone(),
                 message: e.to_string(),
             })?;
-        Ok(Box::new(ZPub { key, p }))
+        let last = if topic.stream() == streams::RUN_START {
+            let store: Arc<Mutex<Option<Vec<u8>>>> = Arc::default();
+            let serve = store.clone();
+            let reply_key = key.clone();
+            let q = self
+                .session
+                .declare_queryable(key.clone())
+                .callback(move |query| {
+                    let bytes = serve.lock().ok().and_then(|l| l.clone());
+                    if let Some(b) = bytes {
+                        if let Err(e) = query.reply(reply_key.clone(), b).wait() {
+                            tracing::warn!("run/start reply failed: {e}");
+                        }
+                    }
+                })
+                .wait()
+                .map_err(|e| BusError::Port {
+                    transport: T,
+                    topic: key.clone(),
+                    message: e.to_string(),
+                })?;
+            Some((store, q))
+        } else {
+            None
+        };
+        Ok(Box::new(ZPub { key, p, last }))
     }
 
     fn subscriber(
@@ -167,6 +208,31 @@ impl Bus for ZenohBus {
             Delivery::Lossless => Handler::Fifo(b.with(FifoChannel::new(256)).wait().map_err(err)?),
             Delivery::Lossy => Handler::Ring(b.with(RingChannel::new(8)).wait().map_err(err)?),
         };
-        Ok(Box::new(ZSub { pattern: pat, h }))
+        let mut queued = VecDeque::new();
+        let probe = format!("{}/{}", "grains/x", streams::RUN_START);
+        let covers_start =
+            pattern.matches(&probe) || pat.ends_with(streams::RUN_START) || pat.ends_with("**");
+        if covers_start {
+            if let Ok(replies) = self
+                .session
+                .get(pat.clone())
+                .timeout(Duration::from_millis(500))
+                .wait()
+            {
+                while let Ok(reply) = replies.recv() {
+                    if let Ok(sample) = reply.result() {
+                        let k = sample.key_expr().as_str().to_string();
+                        if k.ends_with(streams::RUN_START) {
+                            queued.push_back((k, sample.payload().to_bytes().into_owned()));
+                        }
+                    }
+                }
+            }
+        }
+        Ok(Box::new(ZSub {
+            pattern: pat,
+            h,
+            queued,
+        }))
     }
 }
