@@ -155,6 +155,9 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
     }
     let mut status = Status::Completed;
     let mut message = String::new();
+    // A lossless subscriber (the recorder) that goes away ends the run: it must not run on
+    // unrecorded.
+    let mut lossless = out.lossless_subscribers(streams::PARTICLES);
     for k in 1..=o.steps {
         if o.stop.load(Ordering::Relaxed) {
             status = Status::Interrupted;
@@ -170,6 +173,14 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
                         message = format!("publishing failed at step {step}: {e:#}");
                         break;
                     }
+                    let now = out.lossless_subscribers(streams::PARTICLES);
+                    if now < lossless {
+                        status = Status::Failed;
+                        message = format!("a lossless subscriber (recorder) went away at step {step}; stopping rather than run unrecorded");
+                        tracing::error!("{message}");
+                        break;
+                    }
+                    lossless = lossless.max(now);
                     if o.print {
                         let p = &w.particles;
                         let ek = p.kinetic_translational() + p.kinetic_rotational();
@@ -241,6 +252,15 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
         &run_end::encode(&end)?,
     )?;
 
+    // Shared-memory samples live in this process: stay until lossless subscribers (the recorder)
+    // have taken everything and left, so nothing they were promised is lost when we exit.
+    let t_wait = Instant::now();
+    while out.lossless_subscribers(streams::RUN_END) > 0
+        && t_wait.elapsed() < Duration::from_secs(120)
+    {
+        out.refresh();
+        std::thread::sleep(Duration::from_millis(10));
+    }
     let n = b.world.particles.len() as f64;
     let e1 = b.stepper.energy(&b.world);
     let tm = b.stepper.timers();

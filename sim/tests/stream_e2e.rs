@@ -52,18 +52,27 @@ fn reference_frames(text: &str) -> Vec<(u64, Vec<grains_core::Vec3>)> {
     out
 }
 
-/// Receives a whole run; returns frames (seq, step, positions), whether run/start came, run/end.
-fn collect(
-    inlet: &mut Inlet,
-    limit: Duration,
-) -> (
+/// Frames (seq, step, positions), the run description and the end record of one run.
+type Collected = (
     Vec<(u64, u64, Vec<grains_core::Vec3>)>,
     Option<run_start::RunStart>,
     Option<run_end::RunEnd>,
-) {
+);
+
+/// Receives a whole run.
+fn collect(inlet: &mut Inlet, limit: Duration) -> Collected {
     let t0 = Instant::now();
     let (mut frames, mut start, mut end) = (Vec::new(), None, None);
-    while t0.elapsed() < limit && end.is_none() {
+    // Topics are independent streams: run/end may overtake the last frames, so after it keep
+    // reading until every frame it counts has arrived.
+    let done = |f: &Vec<(u64, u64, Vec<grains_core::Vec3>)>, e: &Option<run_end::RunEnd>| {
+        e.as_ref().is_some_and(|e| {
+            e.counts
+                .iter()
+                .any(|(s, n)| s == "frame/particles" && f.len() as u64 >= *n)
+        })
+    };
+    while t0.elapsed() < limit && !done(&frames, &end) {
         match inlet.recv_timeout(Duration::from_millis(20)).unwrap() {
             Some(Received::Message(m, _)) => match m.header.stream.as_str() {
                 "frame/particles" => frames.push((
@@ -103,6 +112,8 @@ fn check_run(bus: &dyn Bus, run: &str, extra: &[&str]) {
     args.extend_from_slice(extra);
     let mut child = spawn(&args);
     let (frames, start, end) = collect(&mut inlet, Duration::from_secs(60));
+    // A lossless subscriber that stays keeps the run waiting for it: leave first.
+    drop(inlet);
     let status = child.wait().unwrap();
     assert!(status.success(), "grains run exited with {status}");
     let start = start.expect("run/start received");
@@ -280,16 +291,16 @@ fn late_joiner_and_killed_subscriber() {
     );
     let (mut got_start, mut first_late, mut end) = (false, None, None);
     while end.is_none() && t0.elapsed() < Duration::from_secs(120) {
-        match late.recv_timeout(Duration::from_millis(20)).unwrap() {
-            Some(Received::Message(m, _)) => match m.header.stream.as_str() {
+        if let Some(Received::Message(m, _)) = late.recv_timeout(Duration::from_millis(20)).unwrap()
+        {
+            match m.header.stream.as_str() {
                 "run/start" => got_start = true,
                 "frame/particles" => {
                     first_late.get_or_insert(m.header.seq);
                 }
                 "run/end" => end = Some(run_end::decode(&m.batch).unwrap()),
                 _ => {}
-            },
-            _ => {}
+            }
         }
     }
     let status = child.wait().unwrap();

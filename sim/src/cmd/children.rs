@@ -50,13 +50,20 @@ pub fn launch(a: &PublishArgs, run_id: &str, out: &mut Outlet<'_>) -> anyhow::Re
         kids.push(("grains-view".to_string(), c));
     }
     let want = a.wait_subscribers.max(kids.len());
-    if want > 0 {
-        let ok = out.wait_for_subscribers(
+    let t0 = Instant::now();
+    while want > 0
+        && !out.wait_for_subscribers(
             &[streams::PARTICLES, streams::RUN_END],
             want,
-            Duration::from_secs_f64(a.wait_timeout),
-        )?;
-        if !ok {
+            Duration::from_millis(100),
+        )?
+    {
+        for (name, c) in &mut kids {
+            if let Ok(Some(s)) = c.try_wait() {
+                bail!("{name} exited ({s}) before subscribing");
+            }
+        }
+        if t0.elapsed().as_secs_f64() > a.wait_timeout {
             bail!(
                 "fewer than {want} subscribers on frame/particles after {} s",
                 a.wait_timeout

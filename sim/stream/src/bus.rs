@@ -197,6 +197,20 @@ impl<'b> Outlet<'b> {
         self.pubs.get(stream).map_or(0, |p| p.0.subscribers())
     }
 
+    /// Lets every publisher catch up with joining and departed subscribers.
+    pub fn refresh(&mut self) {
+        for (_, (p, _)) in self.pubs.iter_mut() {
+            p.refresh();
+        }
+    }
+
+    /// Lossless subscribers of `stream` now (where the transport can tell).
+    pub fn lossless_subscribers(&self, stream: &str) -> usize {
+        self.pubs
+            .get(stream)
+            .map_or(0, |p| p.0.lossless_subscribers())
+    }
+
     /// Messages sent per stream, sorted by name.
     pub fn counts(&self) -> Vec<(String, u64)> {
         let m: BTreeMap<&String, u64> = self.pubs.iter().map(|(k, v)| (k, v.1)).collect();
@@ -207,7 +221,8 @@ impl<'b> Outlet<'b> {
     /// message.
     pub fn declare_run_streams(&mut self) -> Result<(), BusError> {
         use crate::topic::streams::*;
-        for s in [RUN_START, PARTICLES, CONTACTS, CHECKPOINT, RUN_END, LOG] {
+        // run/end last: a subscriber that has found it has found every other stream too.
+        for s in [RUN_START, LOG, CONTACTS, CHECKPOINT, PARTICLES, RUN_END] {
             self.declare(s)?;
         }
         Ok(())

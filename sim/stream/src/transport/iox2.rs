@@ -21,6 +21,7 @@ const T: &str = "iox2";
 const LOSSLESS: &str = "!lossless";
 
 type Factory = PortFactory<ipc::Service, [u8], ()>;
+type Port = IoxSubscriber<ipc::Service, [u8], ()>;
 
 /// The iceoryx2 bus of this process.
 pub struct Iox2Bus {
@@ -66,25 +67,48 @@ fn port_err(topic: &str, e: impl std::fmt::Debug) -> BusError {
 
 struct IoxPub {
     key: String,
+    last_clean: Instant,
     lossy: (Factory, IoxPublisher<ipc::Service, [u8], ()>),
     lossless: (Factory, IoxPublisher<ipc::Service, [u8], ()>),
 }
+
+/// How long a lossless send waits for a full subscriber before it gives up with an error (the
+/// recorder died or hangs): the run then ends as failed instead of blocking forever.
+pub const LOSSLESS_PATIENCE: Duration = Duration::from_secs(5);
 
 fn publisher_of(
     f: &Factory,
     key: &str,
     lossless: bool,
 ) -> Result<IoxPublisher<ipc::Service, [u8], ()>, BusError> {
-    f.publisher_builder()
+    let b = f
+        .publisher_builder()
         .initial_max_slice_len(1 << 20)
-        .allocation_strategy(AllocationStrategy::PowerOfTwo)
-        .backpressure_strategy(if lossless {
-            BackpressureStrategy::RetryUntilDelivered
-        } else {
-            BackpressureStrategy::DiscardData
-        })
-        .create()
-        .map_err(|e| port_err(key, e))
+        .allocation_strategy(AllocationStrategy::PowerOfTwo);
+    let b = if lossless {
+        b.backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+            .set_backpressure_handler(|info: &iceoryx2::port::BackpressureInfo| {
+                if info.elapsed_time < LOSSLESS_PATIENCE {
+                    std::thread::sleep(Duration::from_micros(50));
+                    iceoryx2::port::BackpressureAction::Retry
+                } else {
+                    iceoryx2::port::BackpressureAction::DiscardDataAndFail
+                }
+            })
+    } else {
+        b.backpressure_strategy(BackpressureStrategy::DiscardData)
+    };
+    b.create().map_err(|e| port_err(key, e))
+}
+
+/// Removes what processes that died (kill -9) left behind, so their subscribers stop counting.
+fn clean_dead_nodes() {
+    let _ = Node::<ipc::Service>::list(Config::global_config(), |state| {
+        if let NodeState::Dead(dead) = state {
+            let _ = dead.try_remove_stale_resources();
+        }
+        CallbackProgression::Continue
+    });
 }
 
 fn send_on(
@@ -121,6 +145,12 @@ impl Publisher for IoxPub {
     }
 
     fn refresh(&mut self) {
+        if self.last_clean.elapsed() > Duration::from_secs(1)
+            && self.lossless.0.dynamic_config().number_of_subscribers() > 0
+        {
+            clean_dead_nodes();
+            self.last_clean = Instant::now();
+        }
         // Delivers the history (run/start) to subscribers that connected since the last send.
         let _ = self.lossy.1.update_connections();
         let _ = self.lossless.1.update_connections();
@@ -131,7 +161,7 @@ struct IoxSub {
     pattern: TopicPattern,
     delivery: Delivery,
     bus_node: Node<ipc::Service>,
-    ports: Vec<(String, Factory, IoxSubscriber<ipc::Service, [u8], ()>)>,
+    ports: Vec<(String, Factory, Port)>,
     last_scan: Option<Instant>,
     next: usize,
 }
@@ -155,6 +185,8 @@ impl IoxSub {
             topic: self.pattern.as_str().into(),
             message: format!("{e:?}"),
         })?;
+        // run/end last: whoever counts our run/end subscription finds every other port in place.
+        names.sort_by_key(|n| n.trim_end_matches(LOSSLESS).ends_with(streams::RUN_END));
         for name in names {
             let (key, lossless) = match name.strip_suffix(LOSSLESS) {
                 Some(k) => (k.to_string(), true),
@@ -247,6 +279,7 @@ impl Bus for Iox2Bus {
         let lq = publisher_of(&lossless, &key, true)?;
         Ok(Box::new(IoxPub {
             key,
+            last_clean: Instant::now(),
             lossy: (lossy, lp),
             lossless: (lossless, lq),
         }))

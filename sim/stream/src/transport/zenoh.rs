@@ -79,11 +79,14 @@ fn serde_json_list(v: &[String]) -> String {
     format!("[{}]", items.join(","))
 }
 
+/// The last payload of a topic, shared with the queryable that serves it.
+type LastPayload = Arc<Mutex<Option<Vec<u8>>>>;
+
 struct ZPub {
     key: String,
     p: zenoh::pubsub::Publisher<'static>,
     /// For `run/start`: the last payload and the queryable that serves it.
-    last: Option<(Arc<Mutex<Option<Vec<u8>>>>, zenoh::query::Queryable<()>)>,
+    last: Option<(LastPayload, zenoh::query::Queryable<()>)>,
 }
 
 impl Publisher for ZPub {
@@ -165,7 +168,7 @@ impl Bus for ZenohBus {
                 message: e.to_string(),
             })?;
         let last = if topic.stream() == streams::RUN_START {
-            let store: Arc<Mutex<Option<Vec<u8>>>> = Arc::default();
+            let store: LastPayload = Arc::default();
             let serve = store.clone();
             let reply_key = key.clone();
             let q = self
