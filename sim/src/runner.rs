@@ -346,3 +346,38 @@ pub fn new_run_id(name: &str) -> String {
         .collect();
     format!("{clean}-{secs}-{}", std::process::id())
 }
+
+/// Opens the bus, starts the requested children, runs, and lets the children end: the common
+/// tail of `grains run` and `grains resume`. The exit code says how the run ended.
+pub fn publish_and_run(
+    b: &mut Built,
+    publish: &crate::cli::PublishArgs,
+    run_id: String,
+    scene_text: String,
+    steps: u64,
+    every: u64,
+) -> anyhow::Result<std::process::ExitCode> {
+    let bus = publish.bus.open(grains_stream::args::Role::Publisher)?;
+    let mut out = Outlet::new(&*bus, &run_id);
+    out.declare_run_streams()?;
+    let mut kids = match crate::cmd::children::launch(publish, &run_id, &mut out) {
+        Ok(k) => k,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            return Ok(std::process::ExitCode::from(2));
+        }
+    };
+    let opts = RunOptions {
+        run_id,
+        scene_text,
+        steps,
+        every,
+        checkpoint_every: publish.checkpoint_every,
+        checkpoint_file: publish.checkpoint.clone(),
+        stop: stop_flag(),
+        print: true,
+    };
+    let status = run(b, &mut out, &opts)?;
+    kids.finish();
+    Ok(std::process::ExitCode::from(status.exit_code()))
+}

@@ -2,11 +2,9 @@
 //! forces of the last evaluation and every contact's history, and continue bit-identically.
 
 use crate::cli::ResumeArgs;
-use crate::runner::{new_run_id, run, stop_flag, RunOptions};
+use crate::runner::new_run_id;
 use anyhow::Context;
 use grains_core::scene::Scene;
-use grains_stream::args::Role;
-use grains_stream::bus::Outlet;
 use grains_stream::schema::checkpoint;
 use std::process::ExitCode;
 
@@ -57,27 +55,12 @@ pub fn exec(args: ResumeArgs) -> anyhow::Result<ExitCode> {
         "resuming {} from step {} (t = {:e} s) for {steps} steps, run id {run_id}",
         cp.run_id, cp.step, cp.time
     );
-    let bus = args.publish.bus.open(Role::Publisher)?;
-    let mut out = Outlet::new(&*bus, &run_id);
-    out.declare_run_streams()?;
-    let mut kids = match super::children::launch(&args.publish, &run_id, &mut out) {
-        Ok(k) => k,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            return Ok(ExitCode::from(2));
-        }
-    };
-    let opts = RunOptions {
+    crate::runner::publish_and_run(
+        &mut b,
+        &args.publish,
         run_id,
-        scene_text: cp.scene.clone(),
+        cp.scene.clone(),
         steps,
         every,
-        checkpoint_every: args.publish.checkpoint_every,
-        checkpoint_file: args.publish.checkpoint.clone(),
-        stop: stop_flag(),
-        print: true,
-    };
-    let status = run(&mut b, &mut out, &opts)?;
-    kids.finish();
-    Ok(ExitCode::from(status.exit_code()))
+    )
 }

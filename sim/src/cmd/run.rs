@@ -2,9 +2,7 @@
 //! energy, contacts and speed. Exit code says how the run ended.
 
 use crate::cli::RunArgs;
-use crate::runner::{new_run_id, run, stop_flag, RunOptions};
-use grains_stream::args::Role;
-use grains_stream::bus::Outlet;
+use crate::runner::new_run_id;
 use std::process::ExitCode;
 
 /// Runs the scene.
@@ -47,27 +45,12 @@ pub fn exec(args: RunArgs) -> anyhow::Result<ExitCode> {
         );
     }
     print!("{}", b.table);
-    let bus = args.publish.bus.open(Role::Publisher)?;
-    let mut out = Outlet::new(&*bus, &run_id);
-    out.declare_run_streams()?;
-    let mut kids = match super::children::launch(&args.publish, &run_id, &mut out) {
-        Ok(k) => k,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            return Ok(ExitCode::from(2));
-        }
-    };
-    let opts = RunOptions {
+    crate::runner::publish_and_run(
+        &mut b,
+        &args.publish,
         run_id,
-        scene_text: scene.text.clone(),
+        scene.text.clone(),
         steps,
         every,
-        checkpoint_every: args.publish.checkpoint_every,
-        checkpoint_file: args.publish.checkpoint.clone(),
-        stop: stop_flag(),
-        print: true,
-    };
-    let status = run(&mut b, &mut out, &opts)?;
-    kids.finish();
-    Ok(ExitCode::from(status.exit_code()))
+    )
 }
