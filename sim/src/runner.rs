@@ -261,6 +261,10 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
         out.refresh();
         std::thread::sleep(Duration::from_millis(10));
     }
+    // Lossy subscribers that keep up get a moment to take run/end before its memory goes.
+    if out.subscribers(streams::RUN_END) > 0 {
+        std::thread::sleep(Duration::from_millis(500));
+    }
     let n = b.world.particles.len() as f64;
     let e1 = b.stepper.energy(&b.world);
     let tm = b.stepper.timers();

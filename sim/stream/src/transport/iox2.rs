@@ -33,13 +33,7 @@ impl Iox2Bus {
     pub fn open() -> Result<Self, BusError> {
         // iceoryx2 warns when no config file exists; the defaults are what grains wants.
         set_log_level_from_env_or(LogLevel::Error);
-        let node = NodeBuilder::new()
-            .create::<ipc::Service>()
-            .map_err(|e| BusError::Open {
-                transport: T,
-                message: format!("{e:?}"),
-            })?;
-        Ok(Self { node })
+        Ok(Self { node: new_node()? })
     }
 
     fn service(&self, name: &str, lossless: bool, history: usize) -> Result<Factory, BusError> {
@@ -55,6 +49,15 @@ impl Iox2Bus {
             .open_or_create()
             .map_err(|e| port_err(name, e))
     }
+}
+
+fn new_node() -> Result<Node<ipc::Service>, BusError> {
+    NodeBuilder::new()
+        .create::<ipc::Service>()
+        .map_err(|e| BusError::Open {
+            transport: T,
+            message: format!("{e:?}"),
+        })
 }
 
 fn port_err(topic: &str, e: impl std::fmt::Debug) -> BusError {
@@ -290,13 +293,8 @@ impl Bus for Iox2Bus {
         pattern: &TopicPattern,
         delivery: Delivery,
     ) -> Result<Box<dyn Subscriber>, BusError> {
-        let node = NodeBuilder::new()
-            .create::<ipc::Service>()
-            .map_err(|e| BusError::Open {
-                transport: T,
-                message: format!("{e:?}"),
-            })?;
-        let _ = &self.node;
+        // Each subscriber owns a node, so it can open services on its own while it lives.
+        let node = new_node()?;
         Ok(Box::new(IoxSub {
             pattern: pattern.clone(),
             delivery,
