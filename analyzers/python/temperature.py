@@ -43,7 +43,16 @@ def main() -> int:
     conf.insert_json5("listen/endpoints", "[]")
     conf.insert_json5("connect/endpoints", json.dumps([args.connect]))
     done = threading.Event()
-    state = {"frames": 0, "last_seq": {}}
+    # zenoh calls the two callbacks from different threads: one lock for state and output.
+    lock = threading.Lock()
+    state = {"frames": 0, "last_seq": {}, "expected": None}
+
+    def check_done() -> None:
+        if args.count and state["frames"] >= args.count:
+            done.set()
+        # Topics are independent: run/end may arrive before the last frames it counts.
+        if not args.count and state["expected"] is not None and state["frames"] >= state["expected"]:
+            done.set()
 
     def on_frame(sample: zenoh.Sample) -> None:
         reader = pa.ipc.open_stream(sample.payload.to_bytes())
@@ -51,22 +60,26 @@ def main() -> int:
         batch = reader.read_next_batch()
         seq = int(meta["grains.seq"])
         run = meta["grains.run_id"]
-        prev = state["last_seq"].get(run)
-        if prev is not None and seq != prev + 1:
-            print(f"{run}: {seq - prev - 1} frames skipped", flush=True)
-        state["last_seq"][run] = seq
-        print(f"run {run} seq {seq} step {meta['grains.step']} t {float(meta['grains.time']):.6e} "
-              f"N {batch.num_rows} T {temperature(batch):.9e}", flush=True)
-        state["frames"] += 1
-        if args.count and state["frames"] >= args.count:
-            done.set()
+        t = temperature(batch)
+        with lock:
+            prev = state["last_seq"].get(run)
+            if prev is not None and seq != prev + 1:
+                print(f"{run}: {seq - prev - 1} frames skipped", flush=True)
+            state["last_seq"][run] = seq
+            print(f"run {run} seq {seq} step {meta['grains.step']} t {float(meta['grains.time']):.6e} "
+                  f"N {batch.num_rows} T {t:.9e}", flush=True)
+            state["frames"] += 1
+            check_done()
 
     def on_end(sample: zenoh.Sample) -> None:
         reader = pa.ipc.open_stream(sample.payload.to_bytes())
         status = reader.schema.metadata.get(b"grains.status", b"?").decode()
-        print(f"run/end {status}", flush=True)
-        if not args.count:
-            done.set()
+        counts = reader.read_next_batch().to_pydict()
+        frames = dict(zip(counts["stream"], counts["messages"])).get("frame/particles", 0)
+        with lock:
+            print(f"run/end {status}", flush=True)
+            state["expected"] = frames
+            check_done()
 
     with zenoh.open(conf) as session:
         session.declare_subscriber(f"grains/{args.run}/frame/particles", on_frame)
