@@ -21,6 +21,10 @@ pub struct RunRecording {
     mcap: McapSink,
     parquet: ParquetSinks,
     last_flush: Instant,
+    /// When the first message arrived, bytes stored since, and frames among them.
+    pub first: Instant,
+    /// Payload bytes stored.
+    pub bytes: u64,
 }
 
 impl RunRecording {
@@ -35,11 +39,17 @@ impl RunRecording {
             mcap,
             dir,
             last_flush: Instant::now(),
+            first: Instant::now(),
+            bytes: 0,
         })
     }
 
     /// Stores one message. Returns the run's end record when this was `run/end`.
     pub fn store(&mut self, key: &str, m: &Message, raw: &[u8]) -> Result<Option<RunEnd>> {
+        if self.bytes == 0 {
+            self.first = Instant::now();
+        }
+        self.bytes += raw.len() as u64;
         self.mcap.write(key, m, raw)?;
         self.parquet.write(m)?;
         match m.header.stream.as_str() {

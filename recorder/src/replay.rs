@@ -27,8 +27,9 @@ pub struct ReplayOptions {
     pub wait_timeout: Duration,
 }
 
-/// Replays `file` on `bus`; returns the number of messages sent.
-pub fn replay(file: &Path, bus: &dyn Bus, o: &ReplayOptions) -> Result<usize> {
+/// Replays `file` on `bus`; returns the number of messages sent and the seconds the sending took
+/// (from the first message to the last, reading and draining excluded).
+pub fn replay(file: &Path, bus: &dyn Bus, o: &ReplayOptions) -> Result<(usize, f64)> {
     let (msgs, _) = read_all(file, false)?;
     let keep = |topic: &str, t_ns: u64| {
         let t = t_ns as f64 * 1e-9;
@@ -77,6 +78,7 @@ pub fn replay(file: &Path, bus: &dyn Bus, o: &ReplayOptions) -> Result<usize> {
         p.send(&m.data)?;
         sent += 1;
     }
+    let send_secs = start.elapsed().as_secs_f64();
     // Shared-memory samples live in this process: give subscribers time to take the last ones
     // before it exits (lossless ones that leave end the wait early).
     let t_end = Instant::now();
@@ -88,5 +90,5 @@ pub fn replay(file: &Path, bus: &dyn Bus, o: &ReplayOptions) -> Result<usize> {
         }
         std::thread::sleep(Duration::from_millis(10));
     }
-    Ok(sent)
+    Ok((sent, send_secs))
 }

@@ -172,11 +172,21 @@ fn record(a: RecordArgs) -> Result<ExitCode> {
             };
             let dir = rec.dir.clone();
             let n: u64 = rec.counts().values().sum();
+            let frames = rec.counts().get("frame/particles").copied().unwrap_or(0);
+            let (bytes, since) = (rec.bytes, rec.first);
             rec.close(&end)?;
+            let secs = since.elapsed().as_secs_f64().max(1e-9);
             println!(
                 "recorded {run}: {n} messages, status {}, into {}",
                 end.status.name(),
                 dir.display()
+            );
+            println!(
+                "throughput: {:.1} MB in {secs:.2} s = {:.1} MB/s, {:.1} frames/s (MCAP + Parquet); raw disk write here: {:.1} MB/s",
+                bytes as f64 / 1e6,
+                bytes as f64 / 1e6 / secs,
+                frames as f64 / secs,
+                raw_disk_speed(&dir, bytes)
             );
             if single || !a.keep_going {
                 return Ok(ExitCode::SUCCESS);
@@ -188,4 +198,25 @@ fn record(a: RecordArgs) -> Result<ExitCode> {
 /// SIGINT/SIGTERM handler without an extra dependency in the library.
 fn ctrlc_like(f: impl Fn() + Send + 'static) -> Result<()> {
     ctrlc::set_handler(f).map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// Writes and syncs a scratch file of `bytes` (1 MB to 256 MB) beside the recording: the raw disk
+/// speed to compare the recorder with, measured in the same run.
+fn raw_disk_speed(dir: &std::path::Path, bytes: u64) -> f64 {
+    use std::io::Write;
+    let n = bytes.clamp(1 << 20, 256 << 20) as usize;
+    let buf = vec![0x5au8; n];
+    let p = dir.join(".disk-speed-probe");
+    let t0 = std::time::Instant::now();
+    let ok = std::fs::File::create(&p).and_then(|mut f| {
+        f.write_all(&buf)?;
+        f.sync_all()
+    });
+    let secs = t0.elapsed().as_secs_f64().max(1e-9);
+    let _ = std::fs::remove_file(&p);
+    if ok.is_ok() {
+        n as f64 / 1e6 / secs
+    } else {
+        f64::NAN
+    }
 }

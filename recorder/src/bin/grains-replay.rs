@@ -63,13 +63,17 @@ fn main() -> ExitCode {
         wait_subscribers: c.wait_subscribers,
         wait_timeout: Duration::from_secs_f64(c.wait_timeout),
     };
-    let run = || -> anyhow::Result<usize> {
+    let run = || -> anyhow::Result<(usize, f64)> {
         let bus = c.bus.open(Role::Publisher)?;
         replay(&c.file, &*bus, &o)
     };
     match run() {
-        Ok(n) => {
-            println!("replayed {n} messages from {}", c.file.display());
+        Ok((n, secs)) => {
+            println!(
+                "replayed {n} messages from {} in {secs:.3} s of sending ({:.1} messages/s)",
+                c.file.display(),
+                n as f64 / secs.max(1e-9)
+            );
             ExitCode::SUCCESS
         }
         Err(e) => {
