@@ -126,7 +126,11 @@ fn record(a: RecordArgs) -> Result<ExitCode> {
     let stop = {
         let f = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
         let g = f.clone();
-        let _ = ctrlc_like(move || g.store(true, std::sync::atomic::Ordering::Relaxed));
+        if let Err(e) =
+            ctrlc::set_handler(move || g.store(true, std::sync::atomic::Ordering::Relaxed))
+        {
+            tracing::warn!("no Ctrl-C handler: {e}");
+        }
         f
     };
     loop {
@@ -193,11 +197,6 @@ fn record(a: RecordArgs) -> Result<ExitCode> {
             }
         }
     }
-}
-
-/// SIGINT/SIGTERM handler without an extra dependency in the library.
-fn ctrlc_like(f: impl Fn() + Send + 'static) -> Result<()> {
-    ctrlc::set_handler(f).map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 /// Writes and syncs a scratch file of `bytes` (1 MB to 256 MB) beside the recording: the raw disk

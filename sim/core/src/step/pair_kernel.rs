@@ -112,6 +112,8 @@ pub struct Pair<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> {
     list: VerletList,
     hist: Vec<T::History>,
     touching: Vec<bool>,
+    /// Scratch for this step's contact flags (swapped with `touching`, never reallocated).
+    now: Vec<bool>,
     out: Vec<(Vec3, T::Torque)>,
     kinds: Vec<[Vec3; 3]>,
 }
@@ -137,6 +139,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             list: VerletList::new(reach, skin),
             hist: Vec::new(),
             touching: Vec::new(),
+            now: Vec::new(),
             out: Vec::new(),
             kinds: Vec::new(),
         }
@@ -335,7 +338,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         let mut hist = std::mem::take(&mut self.hist);
         let mut outb = std::mem::take(&mut self.out);
         let mut kinds = std::mem::take(&mut self.kinds);
-        let mut now = vec![false; self.list.len()];
+        let mut now = std::mem::take(&mut self.now);
+        now.resize(self.list.len(), false);
         let this = &*self;
         let (pi, pj) = (&this.list.pi, &this.list.pj);
         let worst = if split {
@@ -403,7 +407,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
                 }
             }
         }
-        self.touching = now;
+        self.now = std::mem::replace(&mut self.touching, now);
         self.gather(out);
         stats
     }

@@ -71,6 +71,14 @@ impl ZenohBus {
     }
 }
 
+fn port_err(topic: &str, e: impl std::fmt::Display) -> BusError {
+    BusError::Port {
+        transport: T,
+        topic: topic.into(),
+        message: e.to_string(),
+    }
+}
+
 fn serde_json_list(v: &[String]) -> String {
     let items: Vec<String> = v
         .iter()
@@ -162,11 +170,7 @@ impl Bus for ZenohBus {
             .declare_publisher(key.clone())
             .congestion_control(CongestionControl::Block)
             .wait()
-            .map_err(|e| BusError::Port {
-                transport: T,
-                topic: key.clone(),
-                message: e.to_string(),
-            })?;
+            .map_err(|e| port_err(&key, e))?;
         let last = if topic.stream() == streams::RUN_START {
             let store: LastPayload = Arc::default();
             let serve = store.clone();
@@ -183,11 +187,7 @@ impl Bus for ZenohBus {
                     }
                 })
                 .wait()
-                .map_err(|e| BusError::Port {
-                    transport: T,
-                    topic: key.clone(),
-                    message: e.to_string(),
-                })?;
+                .map_err(|e| port_err(&key, e))?;
             Some((store, q))
         } else {
             None
@@ -201,11 +201,7 @@ impl Bus for ZenohBus {
         delivery: Delivery,
     ) -> Result<Box<dyn Subscriber>, BusError> {
         let pat = pattern.as_str().to_string();
-        let err = |e: zenoh::Error| BusError::Port {
-            transport: T,
-            topic: pat.clone(),
-            message: e.to_string(),
-        };
+        let err = |e: zenoh::Error| port_err(&pat, e);
         let b = self.session.declare_subscriber(pat.clone());
         let h = match delivery {
             Delivery::Lossless => Handler::Fifo(b.with(FifoChannel::new(256)).wait().map_err(err)?),
