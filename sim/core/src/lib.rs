@@ -25,6 +25,7 @@ pub mod rng;
 pub mod scene;
 pub mod state;
 pub mod step;
+pub mod theory;
 pub mod timestep;
 
 pub use state::{Particles, Vec3};
