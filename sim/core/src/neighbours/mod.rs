@@ -7,6 +7,8 @@
 //! are handled by sizing cells for the largest pair.
 
 mod cells;
+mod pairs;
 mod verlet;
 
+pub use pairs::fold_pairs_within;
 pub use verlet::{VerletList, NO_PAIR};

@@ -377,7 +377,10 @@ impl Scene {
         } else {
             0.0
         };
-        let table = resolved_table(&composed, &groups, &ts, phi, n, v_max);
+        let mut table = resolved_table(&composed, &groups, &ts, phi, n, v_max);
+        if f.kind.as_deref().unwrap_or("cooling") == "cooling" {
+            add_cooling_rows(&mut table, &world, phi, &groups);
+        }
         let mut stepper = Stepper::new(composed.kernel, composed.body, ts.dt, guard);
         stepper.set_dashpot_velocity(time.dashpot_velocity.unwrap_or_default());
         let name = f.name.clone().unwrap_or_else(|| {
@@ -417,6 +420,33 @@ impl Scene {
                 Some(key),
                 format!("{v} is out of range; allowed: >= {min}"),
             ))
+        }
+    }
+}
+
+/// The scales of the cooling theory at t = 0 (ch3 §1.4, §2.1): the measured T0 after
+/// equilibration, D, ω0 and τ_Haff, and a warning when the well is not short-ranged.
+fn add_cooling_rows(table: &mut ResolvedTable, world: &World, phi: f64, g: &Groups) {
+    let p = &world.particles;
+    let d = 2.0 * p.radius.iter().sum::<f64>() / p.len().max(1) as f64;
+    let t0 = p.temperature();
+    let omega0 = crate::theory::enskog::collision_frequency(phi, d, t0);
+    table.rows.extend([
+        Resolved::new("T0", t0, "m2/s2", "ch3 §4 item 1"),
+        Resolved::new("D", d, "m", "ch3 §1.1"),
+        Resolved::new("g_c", crate::theory::enskog::g_contact(phi), "-", "ch3 §2.1"),
+        Resolved::new("omega0", omega0, "1/s", "ch3 §2.1"),
+    ]);
+    if g.restitution < 1.0 {
+        let tau = crate::theory::enskog::tau_haff(phi, d, g.restitution, t0);
+        table.rows.push(Resolved::new("tau_Haff", tau, "s", "ch3 eq. F.8"));
+    }
+    if let Some(x_cut) = table.get("x_cut") {
+        if x_cut > 0.1 * d {
+            table.warnings.push(format!(
+                "well range x_cut = {:.3} D exceeds 0.1 D: the ch3 cooling theory assumes l_well << D (ch3 §1.1)",
+                x_cut / d
+            ));
         }
     }
 }
