@@ -60,6 +60,40 @@ pub enum Command {
     Echo(EchoArgs),
     /// List the topics being published, with message rates and sizes.
     Topics(TopicsArgs),
+    /// Run validation scenes with the analyzers attached and compare with theory (table + PNG).
+    Validate(ValidateArgs),
+}
+
+/// What `grains validate` checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ValidateCase {
+    /// The homogeneously cooling gas against Haff, eq. 3.6, eq. 3.7 and the Z ODE (ch3).
+    Cooling,
+}
+
+/// `grains validate`.
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// What to validate.
+    pub case: ValidateCase,
+    /// Scenes (embedded names or files). Default: the four moderately dilute small scenes of
+    /// ch3 Table 3.1 (`cooling-md-*-small`); the dilute ones run on request.
+    #[arg(long = "scene")]
+    pub scenes: Vec<PathBuf>,
+    /// Use the full-size thesis scenes instead of the small variants (days of computing).
+    #[arg(long)]
+    pub full: bool,
+    /// Output directory for the analyzer tables (Arrow IPC) and the PNG figures.
+    #[arg(long, default_value = "validation/cooling")]
+    pub out: PathBuf,
+    /// Publish a frame every this many steps (default: the scene's).
+    #[arg(long)]
+    pub every: Option<u64>,
+    /// Seconds to wait for the analyzers to subscribe.
+    #[arg(long, default_value_t = 30.0)]
+    pub wait_timeout: f64,
+    #[command(flatten)]
+    pub bus: grains_stream::args::BusArgs,
 }
 
 /// `grains run`.

@@ -3,7 +3,9 @@
 
 mod cli;
 mod cmd;
+mod plot;
 mod runner;
+mod scenes;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -34,6 +36,7 @@ fn main() -> ExitCode {
         cli::Command::Resume(a) => cmd::resume::exec(a),
         cli::Command::Echo(a) => cmd::echo::exec(a),
         cli::Command::Topics(a) => cmd::topics::exec(a),
+        cli::Command::Validate(a) => cmd::validate::exec(a),
     };
     match res {
         Ok(code) => code,

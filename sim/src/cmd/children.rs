@@ -13,7 +13,8 @@ use std::time::{Duration, Instant};
 /// The started children.
 pub struct Children(Vec<(String, Child)>);
 
-fn sibling(name: &str) -> anyhow::Result<std::path::PathBuf> {
+/// A grains binary installed next to `grains`.
+pub fn sibling(name: &str) -> anyhow::Result<std::path::PathBuf> {
     let exe = std::env::current_exe().context("locating the grains executable")?;
     let p = exe.with_file_name(name);
     if !p.exists() {
@@ -50,6 +51,17 @@ pub fn launch(a: &PublishArgs, run_id: &str, out: &mut Outlet<'_>) -> anyhow::Re
         kids.push(("grains-view".to_string(), c));
     }
     let want = a.wait_subscribers.max(kids.len());
+    wait_subscribed(kids, want, out, a.wait_timeout)
+}
+
+/// Waits until `want` subscribers are on the run's frames and `run/end`; fails when a child
+/// exits first or after `timeout` seconds.
+pub fn wait_subscribed(
+    mut kids: Vec<(String, Child)>,
+    want: usize,
+    out: &mut Outlet<'_>,
+    timeout: f64,
+) -> anyhow::Result<Children> {
     let t0 = Instant::now();
     while want > 0
         && !out.wait_for_subscribers(
@@ -63,11 +75,11 @@ pub fn launch(a: &PublishArgs, run_id: &str, out: &mut Outlet<'_>) -> anyhow::Re
                 bail!("{name} exited ({s}) before subscribing");
             }
         }
-        if t0.elapsed().as_secs_f64() > a.wait_timeout {
-            bail!(
-                "fewer than {want} subscribers on frame/particles after {} s",
-                a.wait_timeout
-            );
+        if t0.elapsed().as_secs_f64() > timeout {
+            for (_, c) in &mut kids {
+                let _ = c.kill();
+            }
+            bail!("fewer than {want} subscribers on frame/particles after {timeout} s");
         }
     }
     Ok(Children(kids))

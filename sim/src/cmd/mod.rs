@@ -8,6 +8,7 @@ pub mod resume;
 pub mod run;
 pub mod scene;
 pub mod topics;
+pub mod validate;
 
 use grains_core::scene::Scene;
 use std::path::Path;
@@ -20,6 +21,17 @@ pub const DEFAULT_SCENE_PATH: &str = "sim/scenes/cooling-small.toml (embedded)";
 /// Loads the given scene, or the embedded default.
 pub fn load_scene(path: Option<&Path>) -> Result<Scene, grains_core::scene::SceneError> {
     match path {
+        // A name that is not a file but an embedded scene (`grains run cooling-md-eps0.7-small`).
+        Some(p) if !p.exists() => match crate::scenes::embedded(&p.to_string_lossy()) {
+            Some(text) => Scene::parse(&format!("sim/scenes/{}.toml (embedded)", p.display()), text),
+            None => Err(grains_core::scene::SceneError::Io {
+                file: p.display().to_string(),
+                message: format!(
+                    "no such file, and no embedded scene of that name (embedded: {})",
+                    crate::scenes::names()
+                ),
+            }),
+        },
         Some(p) => Scene::load(p),
         None => Scene::parse(DEFAULT_SCENE_PATH, DEFAULT_SCENE),
     }

@@ -1,0 +1,6 @@
+//! One file per analyzer. Each holds a pure compute function (testable without a stream) and
+//! the adapter that implements [`crate::analyzer::Analyzer`].
+
+pub mod clusters;
+pub mod cooling;
+pub mod pairs;

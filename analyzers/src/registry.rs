@@ -1,0 +1,89 @@
+//! The analyzer registry: one line per analyzer (name, what it computes, constructor). Adding an
+//! analyzer is its file in `analyzers/` plus its line here.
+
+use crate::analyzer::{Analyzer, AnalyzerError};
+use crate::analyzers::{clusters::Clusters, cooling::Cooling, pairs::Pairs};
+
+/// Options shared by the analyzers (each reads the ones it uses).
+#[derive(Debug, Clone, clap::Args)]
+pub struct Options {
+    /// pairs: largest separation, in diameters (capped at half the shortest box side).
+    #[arg(long, default_value_t = 8.0)]
+    pub r_max: f64,
+    /// pairs: shell width, in diameters.
+    #[arg(long, default_value_t = 0.02)]
+    pub dr: f64,
+    /// pairs: unordered pairs sampled for the pdf of z = v_n/sqrt(2T) (all pairs when fewer).
+    #[arg(long, default_value_t = 200_000)]
+    pub pair_samples: u64,
+    /// clusters: contact tolerance in diameters, r <= R_i + R_j + tol (default: d0 of the run's
+    /// cohesion, or 0 without cohesion).
+    #[arg(long)]
+    pub contact_tol: Option<f64>,
+    /// cooling: a contact onset of a pair whose previous contact ended less than this many
+    /// contact times before is a re-collision, not counted in `collisions_new`.
+    #[arg(long, default_value_t = 50.0)]
+    pub recontact_window: f64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            r_max: 8.0,
+            dr: 0.02,
+            pair_samples: 200_000,
+            contact_tol: None,
+            recontact_window: 50.0,
+        }
+    }
+}
+
+/// One registry row.
+pub struct Entry {
+    /// Name on the command line and in `analysis/<name>`.
+    pub name: &'static str,
+    /// What it computes.
+    pub summary: &'static str,
+    /// Builds one.
+    pub build: fn(&Options) -> Result<Box<dyn Analyzer>, AnalyzerError>,
+}
+
+/// Every analyzer.
+pub const ANALYZERS: &[Entry] = &[
+    Entry {
+        name: "cooling",
+        summary: "T(t), dT/dt, Q, collisions per particle, Ha(t) beside Haff, eq. 3.6 and eq. 3.7 (ch3)",
+        build: |o| Ok(Box::new(Cooling::new(o.recontact_window)?)),
+    },
+    Entry {
+        name: "clusters",
+        summary: "contact graph: <Z>, cluster sizes, cluster length xi_i (ch4 eq. 4.4), percolation",
+        build: |o| Ok(Box::new(Clusters::new(o.contact_tol)?)),
+    },
+    Entry {
+        name: "pairs",
+        summary: "g(r), <w_par^2|r>/2T, <w_perp^2|r>/4T, pdf of v_n/sqrt(2T) (ch3 §4, ch7 §C)",
+        build: |o| Ok(Box::new(Pairs::new(o.r_max, o.dr, o.pair_samples)?)),
+    },
+];
+
+/// Unknown analyzer name.
+#[derive(Debug, thiserror::Error)]
+#[error("unknown analyzer '{0}'; known: {1}")]
+pub struct UnknownAnalyzer(pub String, pub String);
+
+/// Builds the analyzers named in a comma-separated list.
+pub fn build(names: &str, o: &Options) -> anyhow::Result<Vec<Box<dyn Analyzer>>> {
+    let mut out = Vec::new();
+    for name in names.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let e = ANALYZERS.iter().find(|e| e.name == name).ok_or_else(|| {
+            UnknownAnalyzer(
+                name.into(),
+                ANALYZERS.iter().map(|e| e.name).collect::<Vec<_>>().join(", "),
+            )
+        })?;
+        out.push((e.build)(o)?);
+    }
+    anyhow::ensure!(!out.is_empty(), "no analyzer named");
+    Ok(out)
+}
