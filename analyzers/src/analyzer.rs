@@ -65,10 +65,11 @@ pub struct RunInfo {
 impl RunInfo {
     /// From a decoded `run/start`.
     pub fn new(start: RunStart) -> Result<Self, AnalyzerError> {
-        let domain = PeriodicBox::new(Vec3::from(start.box_l)).map_err(|e| AnalyzerError::Frame {
-            analyzer: "harness",
-            message: format!("run/start box: {e}"),
-        })?;
+        let domain =
+            PeriodicBox::new(Vec3::from(start.box_l)).map_err(|e| AnalyzerError::Frame {
+                analyzer: "harness",
+                message: format!("run/start box: {e}"),
+            })?;
         Ok(Self { start, domain })
     }
 

@@ -139,7 +139,11 @@ impl Harness {
             streams::PARTICLES => {
                 r.report.skipped += missed;
                 r.frames_seen += missed;
-                tracing::warn!(run = run_id, missed, "frames skipped (analyzer behind the run)");
+                tracing::warn!(
+                    run = run_id,
+                    missed,
+                    "frames skipped (analyzer behind the run)"
+                );
             }
             streams::CONTACTS => {
                 r.report.contacts_missed += missed;
@@ -166,8 +170,9 @@ impl Harness {
                 let start = run_start::decode(&run_id, &msg.batch)?;
                 let info = RunInfo::new(start)?;
                 for a in r.analyzers.iter_mut() {
-                    a.start(&info)
-                        .with_context(|| format!("starting analyzer {} on run {run_id}", a.name()))?;
+                    a.start(&info).with_context(|| {
+                        format!("starting analyzer {} on run {run_id}", a.name())
+                    })?;
                 }
                 r.start_step = msg.header.step;
                 r.info = Some(info);
@@ -214,7 +219,10 @@ impl Harness {
 
     /// Ends the runs whose `run/end` has arrived with every frame it counts, or whose `run/end`
     /// is older than `grace` (messages lost). Returns their reports.
-    pub fn finish_ready(&mut self, grace: Duration) -> anyhow::Result<(Vec<Emitted>, Vec<RunReport>)> {
+    pub fn finish_ready(
+        &mut self,
+        grace: Duration,
+    ) -> anyhow::Result<(Vec<Emitted>, Vec<RunReport>)> {
         let done: Vec<String> = self
             .runs
             .iter()
@@ -300,7 +308,12 @@ fn drain(
                 .with_context(|| format!("analyzer {} at step {}", a.name(), h.step))?;
             if print {
                 if let Some(s) = a.summary() {
-                    println!("{} step {:>10} {}: {s}", info.start.run_id, h.step, a.name());
+                    println!(
+                        "{} step {:>10} {}: {s}",
+                        info.start.run_id,
+                        h.step,
+                        a.name()
+                    );
                 }
             }
             for o in outputs {

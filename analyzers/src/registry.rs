@@ -52,12 +52,14 @@ pub struct Entry {
 pub const ANALYZERS: &[Entry] = &[
     Entry {
         name: "cooling",
-        summary: "T(t), dT/dt, Q, collisions per particle, Ha(t) beside Haff, eq. 3.6 and eq. 3.7 (ch3)",
+        summary:
+            "T(t), dT/dt, Q, collisions per particle, Ha(t) beside Haff, eq. 3.6 and eq. 3.7 (ch3)",
         build: |o| Ok(Box::new(Cooling::new(o.recontact_window)?)),
     },
     Entry {
         name: "clusters",
-        summary: "contact graph: <Z>, cluster sizes, cluster length xi_i (ch4 eq. 4.4), percolation",
+        summary:
+            "contact graph: <Z>, cluster sizes, cluster length xi_i (ch4 eq. 4.4), percolation",
         build: |o| Ok(Box::new(Clusters::new(o.contact_tol)?)),
     },
     Entry {
@@ -79,7 +81,11 @@ pub fn build(names: &str, o: &Options) -> anyhow::Result<Vec<Box<dyn Analyzer>>>
         let e = ANALYZERS.iter().find(|e| e.name == name).ok_or_else(|| {
             UnknownAnalyzer(
                 name.into(),
-                ANALYZERS.iter().map(|e| e.name).collect::<Vec<_>>().join(", "),
+                ANALYZERS
+                    .iter()
+                    .map(|e| e.name)
+                    .collect::<Vec<_>>()
+                    .join(", "),
             )
         })?;
         out.push((e.build)(o)?);

@@ -16,7 +16,12 @@ pub struct LiveSource {
 
 impl LiveSource {
     /// Subscribes to run/start, frames, run/end and (when `contacts`) contact events.
-    pub fn open(bus: &dyn Bus, run: &str, contacts: bool, delivery: Delivery) -> Result<Self, BusError> {
+    pub fn open(
+        bus: &dyn Bus,
+        run: &str,
+        contacts: bool,
+        delivery: Delivery,
+    ) -> Result<Self, BusError> {
         let mut list = vec![streams::RUN_START, streams::PARTICLES, streams::RUN_END];
         if contacts {
             list.push(streams::CONTACTS);
@@ -62,10 +67,11 @@ pub fn read_mcap(path: &Path) -> anyhow::Result<Vec<Message>> {
     let mut out = Vec::new();
     for m in stream {
         match m {
-            Ok(m) => out.push(
-                decode(&m.data)
-                    .with_context(|| format!("{}: message on {}", path.display(), m.channel.topic))?,
-            ),
+            Ok(m) => {
+                out.push(decode(&m.data).with_context(|| {
+                    format!("{}: message on {}", path.display(), m.channel.topic)
+                })?)
+            }
             Err(e) => {
                 tracing::warn!("{}: stopped at {e} (truncated recording?)", path.display());
                 break;

@@ -36,7 +36,12 @@ fn run_scene(dir: &Path, run: &str, subscribers: usize, scene: &str) -> Child {
     Command::new(sibling("grains"))
         .arg("run")
         .arg(&p)
-        .args(["--run-id", run, "--wait-subscribers", &subscribers.to_string()])
+        .args([
+            "--run-id",
+            run,
+            "--wait-subscribers",
+            &subscribers.to_string(),
+        ])
         .env("CI", "true")
         .stdout(Stdio::null())
         .spawn()
@@ -52,7 +57,10 @@ fn finish(c: Child, what: &str) -> Output {
 /// "run X: N frames analysed, K skipped, ..." of a harness report.
 fn frames_and_skipped(out: &Output) -> (u64, u64) {
     let s = String::from_utf8_lossy(&out.stdout);
-    let line = s.lines().find(|l| l.contains("frames analysed")).unwrap_or_else(|| panic!("no report in {s}"));
+    let line = s
+        .lines()
+        .find(|l| l.contains("frames analysed"))
+        .unwrap_or_else(|| panic!("no report in {s}"));
     let nums: Vec<u64> = line
         .split(|c: char| !c.is_ascii_digit())
         .filter(|w| !w.is_empty())
@@ -67,7 +75,10 @@ fn files_of(dir: &Path) -> Vec<(String, Vec<u8>)> {
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| {
             let e = e.unwrap();
-            (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
         })
         .collect();
     v.sort();
@@ -82,10 +93,15 @@ fn killing_one_analyzer_leaves_the_run_and_the_others_alone() {
     let b = analyze("clusters", run, &[]);
     let t0 = Instant::now();
     // A longer run (12000 steps, a frame every 120) so the kill lands mid-run.
-    let scene = SCENE.replace("steps = 3000", "steps = 12000").replace("every = 30", "every = 120");
+    let scene = SCENE
+        .replace("steps = 3000", "steps = 12000")
+        .replace("every = 30", "every = 120");
     let mut sim = run_scene(&dir, run, 2, &scene);
     std::thread::sleep(Duration::from_millis(1500));
-    assert!(sim.try_wait().unwrap().is_none(), "the run ended before the kill; lengthen it");
+    assert!(
+        sim.try_wait().unwrap().is_none(),
+        "the run ended before the kill; lengthen it"
+    );
     a.kill().unwrap();
     a.wait().unwrap();
     let o = finish(sim, "grains run");
@@ -104,14 +120,28 @@ fn killing_one_analyzer_leaves_the_run_and_the_others_alone() {
 fn offline_and_replayed_analysis_equal_the_live_tables() {
     let dir = tmp("replay");
     let run = "replay";
-    let (live, offline, replayed, rec) = (dir.join("live"), dir.join("offline"), dir.join("replayed"), dir.join("rec"));
+    let (live, offline, replayed, rec) = (
+        dir.join("live"),
+        dir.join("offline"),
+        dir.join("replayed"),
+        dir.join("rec"),
+    );
     let recorder = Command::new(sibling("grains-record"))
         .args(["--run", run, "--dir"])
         .arg(&rec)
         .stdout(Stdio::null())
         .spawn()
         .unwrap();
-    let an = analyze("cooling,clusters,pairs", run, &["--lossless", "--no-publish", "--out", live.to_str().unwrap()]);
+    let an = analyze(
+        "cooling,clusters,pairs",
+        run,
+        &[
+            "--lossless",
+            "--no-publish",
+            "--out",
+            live.to_str().unwrap(),
+        ],
+    );
     let sim = run_scene(&dir, run, 2, SCENE);
     finish(sim, "grains run");
     let o_live = finish(an, "live analyzer");
@@ -127,16 +157,36 @@ fn offline_and_replayed_analysis_equal_the_live_tables() {
         .unwrap();
     assert!(o.status.success(), "{o:?}");
     let (a, b) = (files_of(&live.join(run)), files_of(&offline.join(run)));
-    assert_eq!(a.len(), 5, "cooling, clusters, clusters/sizes, pairs, pairs/pdf");
+    assert_eq!(
+        a.len(),
+        5,
+        "cooling, clusters, clusters/sizes, pairs, pairs/pdf"
+    );
     for (x, y) in a.iter().zip(&b) {
         assert_eq!(x.0, y.0);
-        assert!(x.1 == y.1, "{} differs between the live and the offline analysis", x.0);
+        assert!(
+            x.1 == y.1,
+            "{} differs between the live and the offline analysis",
+            x.0
+        );
     }
 
     // Replay on the bus into a live analyzer.
-    let an = analyze("cooling,clusters,pairs", run, &["--lossless", "--no-publish", "--out", replayed.to_str().unwrap()]);
+    let an = analyze(
+        "cooling,clusters,pairs",
+        run,
+        &[
+            "--lossless",
+            "--no-publish",
+            "--out",
+            replayed.to_str().unwrap(),
+        ],
+    );
     let mut replay = Command::new(sibling("grains-replay"));
-    replay.arg(&mcap).arg("--max").args(["--wait-subscribers", "1"]);
+    replay
+        .arg(&mcap)
+        .arg("--max")
+        .args(["--wait-subscribers", "1"]);
     for s in ["run/start", "frame/particles", "events/contacts", "run/end"] {
         replay.args(["--topics", &format!("grains/*/{s}")]);
     }
@@ -146,7 +196,14 @@ fn offline_and_replayed_analysis_equal_the_live_tables() {
     assert_eq!(frames_and_skipped(&o_rep), (101, 0));
     let c = files_of(&replayed.join(run));
     for (x, y) in a.iter().zip(&c) {
-        assert!(x.1 == y.1, "{} differs between the live and the replayed analysis", x.0);
+        assert!(
+            x.1 == y.1,
+            "{} differs between the live and the replayed analysis",
+            x.0
+        );
     }
-    println!("live, offline and replayed analyses: {} tables, byte-identical", a.len());
+    println!(
+        "live, offline and replayed analyses: {} tables, byte-identical",
+        a.len()
+    );
 }

@@ -75,6 +75,19 @@ fn font_loaded() -> bool {
     })
 }
 
+/// Tick text: plain for moderate magnitudes, scientific otherwise, never float noise.
+fn tick(v: &f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if (0.01..1e4).contains(&a) {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:.1e}")
+    }
+}
+
 fn range(v: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for x in v.filter(|x| x.is_finite() && (!log || *x > 0.0)) {
@@ -100,8 +113,14 @@ fn draw_panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let xs = range(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0)), p.log.0);
-    let ys = range(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.1)), p.log.1);
+    let xs = range(
+        p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0)),
+        p.log.0,
+    );
+    let ys = range(
+        p.series.iter().flat_map(|s| s.points.iter().map(|q| q.1)),
+        p.log.1,
+    );
     let mut b = ChartBuilder::on(area);
     b.margin(15);
     if text {
@@ -116,7 +135,10 @@ where
             let mut chart = $chart;
             let mut mesh = chart.configure_mesh();
             if text {
-                mesh.x_desc(&p.x_label).y_desc(&p.y_label);
+                mesh.x_desc(&p.x_label)
+                    .y_desc(&p.y_label)
+                    .x_label_formatter(&tick)
+                    .y_label_formatter(&tick);
             } else {
                 mesh.disable_x_axis().disable_y_axis();
             }

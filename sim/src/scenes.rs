@@ -3,19 +3,58 @@
 
 /// (name, TOML text) of every embedded scene.
 pub const SCENES: &[(&str, &str)] = &[
-    ("cooling-small", include_str!("../scenes/cooling-small.toml")),
-    ("cooling-md-eps0.7-ha2.4-small", include_str!("../scenes/cooling-md-eps0.7-ha2.4-small.toml")),
-    ("cooling-md-eps0.7-ha2.4", include_str!("../scenes/cooling-md-eps0.7-ha2.4.toml")),
-    ("cooling-md-eps0.7-ha0.24-small", include_str!("../scenes/cooling-md-eps0.7-ha0.24-small.toml")),
-    ("cooling-md-eps0.7-ha0.24", include_str!("../scenes/cooling-md-eps0.7-ha0.24.toml")),
-    ("cooling-md-eps0.7-small", include_str!("../scenes/cooling-md-eps0.7-small.toml")),
-    ("cooling-md-eps0.7", include_str!("../scenes/cooling-md-eps0.7.toml")),
-    ("cooling-md-eps0-small", include_str!("../scenes/cooling-md-eps0-small.toml")),
-    ("cooling-md-eps0", include_str!("../scenes/cooling-md-eps0.toml")),
-    ("cooling-dilute-eps0.97-ha0.049-small", include_str!("../scenes/cooling-dilute-eps0.97-ha0.049-small.toml")),
-    ("cooling-dilute-eps0.97-ha0.049", include_str!("../scenes/cooling-dilute-eps0.97-ha0.049.toml")),
-    ("cooling-dilute-eps0.97-ha0.398-small", include_str!("../scenes/cooling-dilute-eps0.97-ha0.398-small.toml")),
-    ("cooling-dilute-eps0.97-ha0.398", include_str!("../scenes/cooling-dilute-eps0.97-ha0.398.toml")),
+    (
+        "cooling-small",
+        include_str!("../scenes/cooling-small.toml"),
+    ),
+    (
+        "cooling-md-eps0.7-ha2.4-small",
+        include_str!("../scenes/cooling-md-eps0.7-ha2.4-small.toml"),
+    ),
+    (
+        "cooling-md-eps0.7-ha2.4",
+        include_str!("../scenes/cooling-md-eps0.7-ha2.4.toml"),
+    ),
+    (
+        "cooling-md-eps0.7-ha0.24-small",
+        include_str!("../scenes/cooling-md-eps0.7-ha0.24-small.toml"),
+    ),
+    (
+        "cooling-md-eps0.7-ha0.24",
+        include_str!("../scenes/cooling-md-eps0.7-ha0.24.toml"),
+    ),
+    (
+        "cooling-md-eps0.7-small",
+        include_str!("../scenes/cooling-md-eps0.7-small.toml"),
+    ),
+    (
+        "cooling-md-eps0.7",
+        include_str!("../scenes/cooling-md-eps0.7.toml"),
+    ),
+    (
+        "cooling-md-eps0-small",
+        include_str!("../scenes/cooling-md-eps0-small.toml"),
+    ),
+    (
+        "cooling-md-eps0",
+        include_str!("../scenes/cooling-md-eps0.toml"),
+    ),
+    (
+        "cooling-dilute-eps0.97-ha0.049-small",
+        include_str!("../scenes/cooling-dilute-eps0.97-ha0.049-small.toml"),
+    ),
+    (
+        "cooling-dilute-eps0.97-ha0.049",
+        include_str!("../scenes/cooling-dilute-eps0.97-ha0.049.toml"),
+    ),
+    (
+        "cooling-dilute-eps0.97-ha0.398-small",
+        include_str!("../scenes/cooling-dilute-eps0.97-ha0.398-small.toml"),
+    ),
+    (
+        "cooling-dilute-eps0.97-ha0.398",
+        include_str!("../scenes/cooling-dilute-eps0.97-ha0.398.toml"),
+    ),
 ];
 
 /// The embedded scene called `name` (with or without `.toml`).

@@ -15,7 +15,9 @@ fn columns(path: &Path) -> HashMap<String, Vec<f64>> {
         let b = b.unwrap();
         for (k, f) in b.schema().fields().iter().enumerate() {
             if let Some(a) = b.column(k).as_any().downcast_ref::<Float64Array>() {
-                cols.entry(f.name().clone()).or_default().extend(a.values().iter());
+                cols.entry(f.name().clone())
+                    .or_default()
+                    .extend(a.values().iter());
             }
         }
     }
@@ -92,7 +94,12 @@ fn v4_noncohesive_eps07_small_follows_haff_within_5_percent_to_one_haff_time() {
 #[test]
 fn v3_v4_strong_cohesion_small_follows_eq_3_6_and_the_z_ode() {
     let (c, k) = validate("cooling-md-eps0.7-ha2.4-small");
-    let (s, th, pres, coll) = (&c["s"], &c["theta"], &c["theta_present"], &c["collisions_new"]);
+    let (s, th, pres, coll) = (
+        &c["s"],
+        &c["theta"],
+        &c["theta_present"],
+        &c["collisions_new"],
+    );
     let worst = (0..s.len())
         .filter(|&i| coll[i] <= 3.0)
         .map(|i| th[i] / pres[i] - 1.0)

@@ -113,10 +113,8 @@ pub fn find_clusters(pos: &[Vec3], radius: &[f64], domain: &PeriodicBox, tol: f6
         queue.push_back(root);
         while let Some(a) = queue.pop_front() {
             c.size += 1;
-            for k in 0..3 {
-                c.lo[k] = c.lo[k].min(unwrapped[a][k]);
-                c.hi[k] = c.hi[k].max(unwrapped[a][k]);
-            }
+            c.lo = c.lo.inf(&unwrapped[a]);
+            c.hi = c.hi.sup(&unwrapped[a]);
             for &(b, d) in &adj[deg[a] as usize..deg[a + 1] as usize] {
                 let b = b as usize;
                 // d = x_a − x_b, so x_b = x_a − d in the unwrapped frame.
@@ -280,9 +278,15 @@ mod tests {
     #[test]
     fn isolated_monomers() {
         let pos: Vec<Vec3> = (0..27)
-            .map(|k| Vec3::new((k % 3) as f64 * 3.0 + 1.0, ((k / 3) % 3) as f64 * 3.0 + 1.0, (k / 9) as f64 * 3.0 + 1.0))
+            .map(|k| {
+                Vec3::new(
+                    (k % 3) as f64 * 3.0 + 1.0,
+                    ((k / 3) % 3) as f64 * 3.0 + 1.0,
+                    (k / 9) as f64 * 3.0 + 1.0,
+                )
+            })
             .collect();
-        let st = find_clusters(&pos, &vec![0.5; 27], &cube(9.0), 0.0);
+        let st = find_clusters(&pos, &[0.5; 27], &cube(9.0), 0.0);
         assert_eq!(st.contacts, 0);
         assert_eq!(st.sizes, vec![1; 27]);
         assert_eq!(st.z_mean, 0.0);
@@ -298,7 +302,7 @@ mod tests {
         let mut pos: Vec<Vec3> = xs.iter().map(|&x| Vec3::new(x, 5.0, 5.0)).collect();
         pos.push(Vec3::new(10.0, 10.0, 10.0));
         pos.push(Vec3::new(10.0, 15.0, 3.0));
-        let st = find_clusters(&pos, &vec![0.5; 6], &cube(l), 1e-9);
+        let st = find_clusters(&pos, &[0.5; 6], &cube(l), 1e-9);
         assert_eq!(st.contacts, 3);
         assert_eq!(st.sizes, vec![4, 1, 1]);
         assert!((st.z_mean - 1.0).abs() < 1e-12);
@@ -318,15 +322,17 @@ mod tests {
     #[test]
     fn percolating_lattice_strand() {
         // 10 touching spheres spanning a box of side 10 along z: the strand closes on itself.
-        let pos: Vec<Vec3> = (0..10).map(|k| Vec3::new(2.0, 3.0, k as f64 + 0.5)).collect();
-        let st = find_clusters(&pos, &vec![0.5; 10], &cube(10.0), 1e-9);
+        let pos: Vec<Vec3> = (0..10)
+            .map(|k| Vec3::new(2.0, 3.0, k as f64 + 0.5))
+            .collect();
+        let st = find_clusters(&pos, &[0.5; 10], &cube(10.0), 1e-9);
         assert_eq!(st.sizes, vec![10]);
         assert_eq!(st.contacts, 10);
         assert_eq!(st.percolates, [false, false, true]);
         assert!((st.xi[2] - 5.0).abs() < 1e-12);
         assert_eq!(st.xi[0], 0.0);
         // Remove one sphere: the strand no longer wraps; extent is 8 D.
-        let st = find_clusters(&pos[..9], &vec![0.5; 9], &cube(10.0), 1e-9);
+        let st = find_clusters(&pos[..9], &[0.5; 9], &cube(10.0), 1e-9);
         assert_eq!(st.percolates, [false; 3]);
         assert!((st.xi[2] - 4.0).abs() < 1e-12);
     }
@@ -334,7 +340,13 @@ mod tests {
     #[test]
     fn tolerance_counts_nearly_touching_pairs() {
         let pos = vec![Vec3::new(1.0, 1.0, 1.0), Vec3::new(2.001, 1.0, 1.0)];
-        assert_eq!(find_clusters(&pos, &[0.5, 0.5], &cube(10.0), 0.0).contacts, 0);
-        assert_eq!(find_clusters(&pos, &[0.5, 0.5], &cube(10.0), 0.002).contacts, 1);
+        assert_eq!(
+            find_clusters(&pos, &[0.5, 0.5], &cube(10.0), 0.0).contacts,
+            0
+        );
+        assert_eq!(
+            find_clusters(&pos, &[0.5, 0.5], &cube(10.0), 0.002).contacts,
+            1
+        );
     }
 }

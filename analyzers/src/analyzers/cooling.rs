@@ -10,7 +10,9 @@
 //! is (1 − 1/cutoff)|Φ_c| and the theory uses |Ha0|(1 − 1/cutoff) v_f_ref²/T0), `t_c`.
 //! Collisions: every contact onset counts in `collisions`; `collisions_new` leaves out onsets
 //! of a pair whose previous contact ended less than `recontact_window` contact times before
-//! (the re-collisions of a pair stuck in the well, ch3 §4 item 4).
+//! (the re-collisions of a pair stuck in the well, ch3 §4 item 4); `z_sticking` = 2 × (collisions
+//! followed by such a re-contact)/N is the cumulative sticking-collision count that eq. 3.8
+//! predicts when nothing breaks up (ch3 §4 item 3).
 
 use crate::analyzer::{Analyzer, AnalyzerError, FrameCtx, Needs, Output, RunInfo};
 use crate::table::Table;
@@ -34,8 +36,10 @@ pub struct Cooling {
     theory: Option<CoolingTheory>,
     scales: Scales,
     /// Onsets per contacts message, keyed by the step of the frame that closes it: (all, new).
-    onsets: BTreeMap<u64, (u64, u64)>,
+    onsets: BTreeMap<u64, [u64; 3]>,
     last_end: HashMap<(u64, u64), u64>,
+    /// Pairs whose current collision has already been counted as sticking.
+    stuck: std::collections::HashSet<(u64, u64)>,
     prev: Option<(f64, f64, f64)>,
     last: Option<String>,
 }
@@ -71,15 +75,17 @@ impl Cooling {
             scales: Scales::default(),
             onsets: BTreeMap::new(),
             last_end: HashMap::new(),
+            stuck: Default::default(),
             prev: None,
             last: None,
         })
     }
 
-    fn collisions_until(&self, step: u64) -> (u64, u64) {
+    /// (all onsets, new collisions, sticking collisions) up to `step`.
+    fn collisions_until(&self, step: u64) -> [u64; 3] {
         self.onsets
             .range(..=step)
-            .fold((0, 0), |a, (_, c)| (a.0 + c.0, a.1 + c.1))
+            .fold([0; 3], |a, (_, c)| [a[0] + c[0], a[1] + c[1], a[2] + c[2]])
     }
 }
 
@@ -110,7 +116,13 @@ impl Analyzer for Cooling {
         self.theory = CoolingTheory::new(eps, ha_t0).ok();
         let s_b = self
             .theory
-            .and_then(|t| if ha_t0 > 0.0 { t.breakdown_time(50.0) } else { None })
+            .and_then(|t| {
+                if ha_t0 > 0.0 {
+                    t.breakdown_time(50.0)
+                } else {
+                    None
+                }
+            })
             .unwrap_or(f64::NAN);
         self.scales = Scales {
             t0,
@@ -136,7 +148,7 @@ impl Analyzer for Cooling {
         events: &[Event],
     ) -> Result<(), AnalyzerError> {
         let window = self.recontact_window * self.scales.t_c / self.scales.dt.max(1e-300);
-        let (mut all, mut new) = (0, 0);
+        let (mut all, mut new, mut stuck) = (0, 0, 0);
         for e in events {
             let key = (e.id_i.min(e.id_j), e.id_i.max(e.id_j));
             if e.began {
@@ -147,14 +159,19 @@ impl Analyzer for Cooling {
                     .is_some_and(|&s| ((e.step - s.min(e.step)) as f64) < window);
                 if !recent {
                     new += 1;
+                    self.stuck.remove(&key);
+                } else if self.stuck.insert(key) {
+                    // The first re-contact of a collision: the pair did not escape the well.
+                    stuck += 1;
                 }
             } else {
                 self.last_end.insert(key, e.step);
             }
         }
         let c = self.onsets.entry(header.step).or_default();
-        c.0 += all;
-        c.1 += new;
+        c[0] += all;
+        c[1] += new;
+        c[2] += stuck;
         Ok(())
     }
 
@@ -163,9 +180,10 @@ impl Analyzer for Cooling {
         let t = ctx.header.time;
         let temp = temperature(&ctx.frame.vel);
         let s = t / sc.tau;
-        let (all, new) = self.collisions_until(ctx.header.step);
+        let [all, new, stuck] = self.collisions_until(ctx.header.step);
         let c_all = 2.0 * all as f64 / sc.n;
         let c_new = 2.0 * new as f64 / sc.n;
+        let z_stick = 2.0 * stuck as f64 / sc.n;
         // Rate and collision frequency over the interval since the previous frame.
         let (dtdt, omega, omega_e) = match self.prev {
             Some((tp, tempp, cp)) if t > tp => {
@@ -176,18 +194,27 @@ impl Analyzer for Cooling {
                     enskog::collision_frequency(sc.phi, sc.d, tm),
                 )
             }
-            _ => (f64::NAN, f64::NAN, enskog::collision_frequency(sc.phi, sc.d, temp)),
+            _ => (
+                f64::NAN,
+                f64::NAN,
+                enskog::collision_frequency(sc.phi, sc.d, temp),
+            ),
         };
         self.prev = Some((t, temp, c_new));
         let theta = temp / sc.t0;
         let th = self.theory;
         let curve = |law: Law| th.map(|th| th.at(law, &[s])[0]);
         let (haff, present, muller) = (curve(Law::Haff), curve(Law::Present), curve(Law::Muller));
-        let get = |p: Option<grains_core::theory::cooling::Point>, f: fn(&grains_core::theory::cooling::Point) -> f64| {
+        let get = |p: Option<grains_core::theory::cooling::Point>,
+                   f: fn(&grains_core::theory::cooling::Point) -> f64| {
             p.as_ref().map_or(f64::NAN, f)
         };
         let q = theta * (1.0 + s) * (1.0 + s);
-        let ha = if theta > 0.0 { sc.ha_t0 / theta } else { f64::NAN };
+        let ha = if theta > 0.0 {
+            sc.ha_t0 / theta
+        } else {
+            f64::NAN
+        };
         let vcrit = th.map_or(f64::NAN, |th| th.v_crit_scaled(theta));
         self.last = Some(format!(
             "t/tau_Haff {s:.4}: T/T0 {theta:.5} (Haff {:.5}, eq. 3.6 {:.5}, eq. 3.7 {:.5}), collisions/particle {c_all:.3} (new {c_new:.3}, theory {:.3})",
@@ -205,6 +232,7 @@ impl Analyzer for Cooling {
             .f64("q", vec![q])
             .f64("collisions", vec![c_all])
             .f64("collisions_new", vec![c_new])
+            .f64("z_sticking", vec![z_stick])
             .f64("omega", vec![omega])
             .f64("omega_enskog", vec![omega_e])
             .f64("ha", vec![ha])

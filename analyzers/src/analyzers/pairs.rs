@@ -36,13 +36,7 @@ pub struct Shells {
 }
 
 /// Accumulates shells of width `dr` up to `r_max`.
-pub fn shells(
-    pos: &[Vec3],
-    vel: &[Vec3],
-    domain: &PeriodicBox,
-    r_max: f64,
-    dr: f64,
-) -> Shells {
+pub fn shells(pos: &[Vec3], vel: &[Vec3], domain: &PeriodicBox, r_max: f64, dr: f64) -> Shells {
     let nb = (r_max / dr).floor().max(1.0) as usize;
     let r_top = nb as f64 * dr;
     struct Acc {
@@ -218,7 +212,9 @@ impl Analyzer for Pairs {
         let f = ctx.frame;
         let sh = shells(&f.pos, &f.vel, &ctx.run.domain, self.r_max, self.dr);
         let nb = sh.g.len();
-        let mid: Vec<f64> = (0..nb).map(|k| 0.5 * (sh.edges[k] + sh.edges[k + 1])).collect();
+        let mid: Vec<f64> = (0..nb)
+            .map(|k| 0.5 * (sh.edges[k] + sh.edges[k + 1]))
+            .collect();
         let err: Vec<f64> = (0..nb)
             .map(|k| {
                 if sh.count[k] > 0 {
@@ -229,8 +225,19 @@ impl Analyzer for Pairs {
             })
             .collect();
         let seed = 0x9e37_79b9_7f4a_7c15 ^ ctx.header.seq;
-        let (z, pdf, used) = z_pdf(&f.pos, &f.vel, &ctx.run.domain, self.samples, seed, 6.0, 120);
-        let gauss: Vec<f64> = z.iter().map(|z| (-0.5 * z * z).exp() / (2.0 * PI).sqrt()).collect();
+        let (z, pdf, used) = z_pdf(
+            &f.pos,
+            &f.vel,
+            &ctx.run.domain,
+            self.samples,
+            seed,
+            6.0,
+            120,
+        );
+        let gauss: Vec<f64> = z
+            .iter()
+            .map(|z| (-0.5 * z * z).exp() / (2.0 * PI).sqrt())
+            .collect();
         let laplace: Vec<f64> = z
             .iter()
             .map(|z| 0.5 * (1.0 + 2.0 * z.abs()) * (-2.0 * z.abs()).exp())
@@ -302,7 +309,10 @@ mod tests {
             worst = worst.max(dev.abs());
         }
         // 32 shells: the largest of 32 standard normals exceeds 4 with probability 2e-3.
-        println!("Poisson g: largest deviation {worst:.2} sigma over {} shells", sh.g.len());
+        println!(
+            "Poisson g: largest deviation {worst:.2} sigma over {} shells",
+            sh.g.len()
+        );
         assert!(worst < 4.0, "largest deviation {worst} sigma");
     }
 
@@ -316,8 +326,16 @@ mod tests {
             // Each pair gives w_r² with relative variance 2 (chi² of one Gaussian), but pairs
             // share particles; 6/sqrt(n) is a loose 3-sigma bound for these shells.
             let tol = 6.0 / (sh.count[k] as f64).sqrt();
-            assert!((sh.s_par[k] - 1.0).abs() < tol, "s_par {} at shell {k}", sh.s_par[k]);
-            assert!((sh.s_perp[k] - 1.0).abs() < tol, "s_perp {} at shell {k}", sh.s_perp[k]);
+            assert!(
+                (sh.s_par[k] - 1.0).abs() < tol,
+                "s_par {} at shell {k}",
+                sh.s_par[k]
+            );
+            assert!(
+                (sh.s_perp[k] - 1.0).abs() < tol,
+                "s_perp {} at shell {k}",
+                sh.s_perp[k]
+            );
         }
         println!("s_par {:?}", &sh.s_par[1..]);
         println!("s_perp {:?}", &sh.s_perp[1..]);
@@ -335,7 +353,12 @@ mod tests {
         for k in 0..z.len() {
             let g = (-0.5 * z[k] * z[k]).exp() / (2.0 * PI).sqrt();
             if g > 0.05 {
-                assert!((pdf[k] / g - 1.0).abs() < 0.05, "z {} pdf {} gauss {g}", z[k], pdf[k]);
+                assert!(
+                    (pdf[k] / g - 1.0).abs() < 0.05,
+                    "z {} pdf {} gauss {g}",
+                    z[k],
+                    pdf[k]
+                );
             }
         }
     }

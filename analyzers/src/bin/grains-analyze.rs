@@ -89,7 +89,12 @@ fn offline(a: &Args, h: &mut Harness) -> anyhow::Result<ExitCode> {
     for r in &reports {
         print_report(r);
     }
-    anyhow::ensure!(!reports.is_empty(), "{} holds no run {}", path.display(), a.run);
+    anyhow::ensure!(
+        !reports.is_empty(),
+        "{} holds no run {}",
+        path.display(),
+        a.run
+    );
     Ok(ExitCode::SUCCESS)
 }
 
@@ -106,7 +111,9 @@ fn publish<'b>(
         let o = outlets
             .entry(e.run_id.clone())
             .or_insert_with(|| Outlet::new(bus, &e.run_id));
-        let stream = Topic::analysis(&e.run_id, &e.output.name)?.stream().to_string();
+        let stream = Topic::analysis(&e.run_id, &e.output.name)?
+            .stream()
+            .to_string();
         o.send(&stream, e.source.step, e.source.time, &e.output.batch)
             .with_context(|| format!("publishing {stream}"))?;
     }

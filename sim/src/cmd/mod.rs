@@ -23,7 +23,9 @@ pub fn load_scene(path: Option<&Path>) -> Result<Scene, grains_core::scene::Scen
     match path {
         // A name that is not a file but an embedded scene (`grains run cooling-md-eps0.7-small`).
         Some(p) if !p.exists() => match crate::scenes::embedded(&p.to_string_lossy()) {
-            Some(text) => Scene::parse(&format!("sim/scenes/{}.toml (embedded)", p.display()), text),
+            Some(text) => {
+                Scene::parse(&format!("sim/scenes/{}.toml (embedded)", p.display()), text)
+            }
             None => Err(grains_core::scene::SceneError::Io {
                 file: p.display().to_string(),
                 message: format!(

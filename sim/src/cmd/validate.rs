@@ -67,12 +67,23 @@ fn scene_list(a: &ValidateArgs) -> Vec<PathBuf> {
     }
     DEFAULT_SCENES
         .iter()
-        .map(|n| PathBuf::from(if a.full { n.trim_end_matches("-small") } else { n }))
+        .map(|n| {
+            PathBuf::from(if a.full {
+                n.trim_end_matches("-small")
+            } else {
+                n
+            })
+        })
         .collect()
 }
 
 /// Runs one scene with the analyzers; returns the run id and its status.
-fn run_scene(a: &ValidateArgs, path: &Path, tables: &Path) -> anyhow::Result<(String, String, Status)> {
+fn run_scene(
+    a: &ValidateArgs,
+    path: &Path,
+    tables: &Path,
+    stop: &std::sync::Arc<std::sync::atomic::AtomicBool>,
+) -> anyhow::Result<(String, String, Status)> {
     let scene = super::load_scene(Some(path)).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut b = scene.build().map_err(|e| anyhow::anyhow!("{e}"))?;
     let run_id = new_run_id(&b.name);
@@ -91,10 +102,17 @@ fn run_scene(a: &ValidateArgs, path: &Path, tables: &Path) -> anyhow::Result<(St
     let mut out = Outlet::new(&*bus, &run_id);
     out.declare_run_streams()?;
     let mut cmd = Command::new(sibling("grains-analyze")?);
-    cmd.args(["cooling,clusters", "--run", &run_id, "--lossless", "--no-publish", "--out"])
-        .arg(tables)
-        .args(a.bus.to_args(Role::Consumer))
-        .stdout(std::process::Stdio::null());
+    cmd.args([
+        "cooling,clusters",
+        "--run",
+        &run_id,
+        "--lossless",
+        "--no-publish",
+        "--out",
+    ])
+    .arg(tables)
+    .args(a.bus.to_args(Role::Consumer))
+    .stdout(std::process::Stdio::null());
     let child = cmd.spawn().context("starting grains-analyze")?;
     let mut kids = wait_subscribed(
         vec![("grains-analyze".into(), child)],
@@ -109,7 +127,7 @@ fn run_scene(a: &ValidateArgs, path: &Path, tables: &Path) -> anyhow::Result<(St
         every: a.every.unwrap_or(b.output_every).max(1),
         checkpoint_every: 0,
         checkpoint_file: None,
-        stop: stop_flag(),
+        stop: stop.clone(),
         print: false,
     };
     let status = run(&mut b, &mut out, &opts)?;
@@ -127,14 +145,34 @@ fn report(name: &str, dir: &Path, out: &Path) -> anyhow::Result<()> {
         col(&c, "theta_present")?,
         col(&c, "theta_muller")?,
     );
-    let (z_ode, c_new, c_th) = (col(&c, "z_present")?, col(&c, "collisions_new")?, col(&c, "c_present")?);
-    let (omega, omega_e, time) = (col(&c, "omega")?, col(&c, "omega_enskog")?, col(&c, "time")?);
+    let (z_ode, c_new, c_th) = (
+        col(&c, "z_present")?,
+        col(&c, "collisions_new")?,
+        col(&c, "c_present")?,
+    );
+    let (omega, omega_e, time) = (
+        col(&c, "omega")?,
+        col(&c, "omega_enskog")?,
+        col(&c, "time")?,
+    );
     let z = col(&k, "z_mean")?;
+    let z_stick = col(&c, "z_sticking")?;
     let ha = col(&c, "ha_t0")?.first().copied().unwrap_or(0.0);
     let cohesive = ha > 0.0;
     println!(
-        "{:>7} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7}",
-        "t/tau", "T/T0", "Haff", "eq.3.6", "eq.3.7", "vs Haff", "vs 3.6", "<Z>", "Z ODE", "C", "C th"
+        "{:>7} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7}",
+        "t/tau",
+        "T/T0",
+        "Haff",
+        "eq.3.6",
+        "eq.3.7",
+        "vs Haff",
+        "vs 3.6",
+        "<Z>",
+        "Z stick",
+        "Z ODE",
+        "C",
+        "C th"
     );
     let marks = [0.05, 0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0];
     let mut rows: Vec<usize> = marks
@@ -145,7 +183,7 @@ fn report(name: &str, dir: &Path, out: &Path) -> anyhow::Result<()> {
     rows.dedup();
     for &i in &rows {
         println!(
-            "{:>7.3} {:>9.5} {:>9.5} {:>9.5} {:>9.5} {:>+7.2}% {:>+7.2}% {:>7.3} {:>7.3} {:>7.2} {:>7.2}",
+            "{:>7.3} {:>9.5} {:>9.5} {:>9.5} {:>9.5} {:>+7.2}% {:>+7.2}% {:>7.3} {:>7.3} {:>7.3} {:>7.2} {:>7.2}",
             s[i],
             theta[i],
             haff[i],
@@ -154,6 +192,7 @@ fn report(name: &str, dir: &Path, out: &Path) -> anyhow::Result<()> {
             100.0 * (theta[i] / haff[i] - 1.0),
             100.0 * (theta[i] / pres[i] - 1.0),
             z[i],
+            z_stick[i],
             z_ode[i],
             c_new[i],
             c_th[i]
@@ -180,14 +219,19 @@ fn report(name: &str, dir: &Path, out: &Path) -> anyhow::Result<()> {
         100.0 * upto(1.0, haff)
     );
     if cohesive {
-        let (zd, zo) = (crossing(s, z, 1.0), crossing(s, z_ode, 1.0));
+        let (zd, zs, zo) = (
+            crossing(s, z, 1.0),
+            crossing(s, z_stick, 1.0),
+            crossing(s, z_ode, 1.0),
+        );
         println!(
-            "{name}: |Ha(T0)| = {ha:.4} (shifted well); max |T/T_3.6 - 1| up to C = 3: {:.2}%; <Z> = 1 at t/tau = {} (DEM) vs {} (eq. 3.8)",
+            "{name}: |Ha(T0)| = {ha:.4} (shifted well); max |T/T_3.6 - 1| up to C = 3: {:.2}%; <Z> = 1 at t/tau = {} (DEM contacts), {} (DEM sticking collisions) vs {} (eq. 3.8)",
             100.0 * {
                 let lim = c_new.iter().position(|c| *c > 3.0).map_or(f64::INFINITY, |k| s[k]);
                 upto(lim, pres)
             },
             zd.map_or("-".into(), |v| format!("{v:.4}")),
+            zs.map_or("-".into(), |v| format!("{v:.4}")),
             zo.map_or("-".into(), |v| format!("{v:.4}")),
         );
     }
@@ -198,21 +242,59 @@ fn report(name: &str, dir: &Path, out: &Path) -> anyhow::Result<()> {
         y_label: "T / T0".into(),
         log: (false, true),
         series: vec![
-            Series { name: "DEM".into(), points: pts(theta), mark: Mark::Points, colour: 0 },
-            Series { name: "Haff".into(), points: pts(haff), mark: Mark::Dashed, colour: 1 },
-            Series { name: "eq. 3.6".into(), points: pts(pres), mark: Mark::Line, colour: 2 },
-            Series { name: "eq. 3.7 (Mueller-Luding)".into(), points: pts(mull), mark: Mark::Line, colour: 3 },
+            Series {
+                name: "DEM".into(),
+                points: pts(theta),
+                mark: Mark::Points,
+                colour: 0,
+            },
+            Series {
+                name: "Haff".into(),
+                points: pts(haff),
+                mark: Mark::Dashed,
+                colour: 1,
+            },
         ],
     }];
     if cohesive {
+        panels[0].series.extend([
+            Series {
+                name: "eq. 3.6".into(),
+                points: pts(pres),
+                mark: Mark::Line,
+                colour: 2,
+            },
+            Series {
+                name: "eq. 3.7 (Mueller-Luding)".into(),
+                points: pts(mull),
+                mark: Mark::Line,
+                colour: 3,
+            },
+        ]);
         panels.push(Panel {
             title: format!("{name}: coordination number"),
             x_label: "t / tau_Haff".into(),
             y_label: "<Z>".into(),
             log: (false, false),
             series: vec![
-                Series { name: "DEM".into(), points: pts(z), mark: Mark::Points, colour: 0 },
-                Series { name: "eq. 3.8".into(), points: pts(z_ode), mark: Mark::Line, colour: 2 },
+                Series {
+                    name: "DEM contacts".into(),
+                    points: pts(z),
+                    mark: Mark::Points,
+                    colour: 0,
+                },
+                Series {
+                    name: "DEM sticking collisions (cumulative)".into(),
+                    points: pts(z_stick),
+                    mark: Mark::Dashed,
+                    colour: 4,
+                },
+                Series {
+                    name: "eq. 3.8".into(),
+                    points: pts(z_ode),
+                    mark: Mark::Line,
+                    colour: 2,
+                },
             ],
         });
     }
@@ -230,8 +312,9 @@ pub fn exec(a: ValidateArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let tables = a.out.join("tables");
     let mut worst = ExitCode::SUCCESS;
+    let stop = stop_flag();
     for path in scene_list(&a) {
-        let (name, run_id, status) = match run_scene(&a, &path, &tables) {
+        let (name, run_id, status) = match run_scene(&a, &path, &tables, &stop) {
             Ok(r) => r,
             Err(e) => {
                 eprintln!("error: {}: {e:#}", path.display());
@@ -241,6 +324,9 @@ pub fn exec(a: ValidateArgs) -> anyhow::Result<ExitCode> {
         if status != Status::Completed {
             eprintln!("{name}: run ended {}", status.name());
             worst = ExitCode::from(status.exit_code());
+            if status == Status::Interrupted {
+                break;
+            }
             continue;
         }
         report(&name, &tables.join(&run_id), &a.out)?;

@@ -49,10 +49,7 @@ where
             acc
         })
         .collect();
-    parts
-        .into_iter()
-        .reduce(merge)
-        .unwrap_or_else(init)
+    parts.into_iter().reduce(merge).unwrap_or_else(init)
 }
 
 #[cfg(test)]
@@ -65,7 +62,13 @@ mod tests {
         let domain = PeriodicBox::cube(10.0).unwrap();
         let mut rng = Rng::new(7);
         let pos: Vec<Vec3> = (0..600)
-            .map(|_| Vec3::new(rng.uniform() * 10.0, rng.uniform() * 10.0, rng.uniform() * 10.0))
+            .map(|_| {
+                Vec3::new(
+                    rng.uniform() * 10.0,
+                    rng.uniform() * 10.0,
+                    rng.uniform() * 10.0,
+                )
+            })
             .collect();
         for r_max in [1.0, 2.6, 4.9] {
             let got = fold_pairs_within(

@@ -434,12 +434,19 @@ fn add_cooling_rows(table: &mut ResolvedTable, world: &World, phi: f64, g: &Grou
     table.rows.extend([
         Resolved::new("T0", t0, "m2/s2", "ch3 §4 item 1"),
         Resolved::new("D", d, "m", "ch3 §1.1"),
-        Resolved::new("g_c", crate::theory::enskog::g_contact(phi), "-", "ch3 §2.1"),
+        Resolved::new(
+            "g_c",
+            crate::theory::enskog::g_contact(phi),
+            "-",
+            "ch3 §2.1",
+        ),
         Resolved::new("omega0", omega0, "1/s", "ch3 §2.1"),
     ]);
     if g.restitution < 1.0 {
         let tau = crate::theory::enskog::tau_haff(phi, d, g.restitution, t0);
-        table.rows.push(Resolved::new("tau_Haff", tau, "s", "ch3 eq. F.8"));
+        table
+            .rows
+            .push(Resolved::new("tau_Haff", tau, "s", "ch3 eq. F.8"));
     }
     if let Some(x_cut) = table.get("x_cut") {
         if x_cut > 0.1 * d {

@@ -262,7 +262,11 @@ mod tests {
         let th = CoolingTheory::new(eps, ha0).unwrap();
         let p = th.at(law, s);
         for k in 0..s.len() {
-            assert!(close(p[k].theta, theta[k].0, theta[k].1), "theta at s={}", s[k]);
+            assert!(
+                close(p[k].theta, theta[k].0, theta[k].1),
+                "theta at s={}",
+                s[k]
+            );
             assert!(close(p[k].q, q[k].0, q[k].1), "Q at s={}", s[k]);
         }
     }
@@ -309,7 +313,10 @@ mod tests {
         );
         let th = CoolingTheory::new(0.97, 0.049).unwrap();
         let z: Vec<f64> = th.at(Law::Present, &s).iter().map(|p| p.z).collect();
-        for (g, (w, d)) in z.iter().zip([(0.04896, 5), (0.1179, 4), (0.3177, 4), (1.468, 3)]) {
+        for (g, (w, d)) in z
+            .iter()
+            .zip([(0.04896, 5), (0.1179, 4), (0.3177, 4), (1.468, 3)])
+        {
             assert!(close(*g, w, d));
         }
         let sb = th.breakdown_time(10.0).unwrap();
@@ -389,7 +396,13 @@ mod tests {
                 (0.12846, 5),
                 (0.11673, 5),
             ],
-            &[(0.9161, 4), (0.8419, 4), (0.6706, 4), (0.5138, 4), (0.5002, 4)],
+            &[
+                (0.9161, 4),
+                (0.8419, 4),
+                (0.6706, 4),
+                (0.5138, 4),
+                (0.5002, 4),
+            ],
         );
         check(
             0.7,
@@ -403,7 +416,13 @@ mod tests {
                 (0.11519, 5),
                 (0.10498, 5),
             ],
-            &[(0.8755, 4), (0.7775, 4), (0.5933, 4), (0.4608, 4), (0.4498, 4)],
+            &[
+                (0.8755, 4),
+                (0.7775, 4),
+                (0.5933, 4),
+                (0.4608, 4),
+                (0.4498, 4),
+            ],
         );
         let th = CoolingTheory::new(0.7, 2.4).unwrap();
         let z: Vec<f64> = th.at(Law::Present, &s).iter().map(|p| p.z).collect();
@@ -525,8 +544,19 @@ mod tests {
                 / 3.0
         };
         let k = th.kappa;
-        let s = 0.5 * (1.0 - e2) * simpson(&|t| t.powf(-1.5) / (1.0 - e2 * (-k / t).exp()), p.theta, 1.0);
-        let z = 3.0 * simpson(&|t| (1.0 - (-k / t).exp()) / (t * (1.0 - e2 * (-k / t).exp())), p.theta, 1.0);
+        let s = 0.5
+            * (1.0 - e2)
+            * simpson(
+                &|t| t.powf(-1.5) / (1.0 - e2 * (-k / t).exp()),
+                p.theta,
+                1.0,
+            );
+        let z = 3.0
+            * simpson(
+                &|t| (1.0 - (-k / t).exp()) / (t * (1.0 - e2 * (-k / t).exp())),
+                p.theta,
+                1.0,
+            );
         assert!((s - 1.0).abs() < 1e-8, "s {s}");
         assert!((z - p.z).abs() < 1e-8, "z {z} vs {}", p.z);
     }
