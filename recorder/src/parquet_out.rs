@@ -90,6 +90,16 @@ impl ParquetSinks {
         Ok(())
     }
 
+    /// Ends the open row group of every file and pushes the bytes to the file system, so data
+    /// reaches the disk (and a full disk is noticed) within one flush interval, not at the end.
+    pub fn sync(&mut self) -> Result<()> {
+        for (name, w) in self.writers.iter_mut() {
+            w.flush().with_context(|| format!("writing {name}"))?;
+            w.sync().with_context(|| format!("writing {name}"))?;
+        }
+        Ok(())
+    }
+
     /// Closes every file.
     pub fn finish(self) -> Result<()> {
         for (name, w) in self.writers {

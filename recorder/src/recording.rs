@@ -62,6 +62,7 @@ impl RunRecording {
         }
         if self.last_flush.elapsed() >= FLUSH_EVERY {
             self.mcap.flush()?;
+            self.parquet.sync()?;
             self.last_flush = Instant::now();
         }
         Ok(None)

@@ -315,3 +315,78 @@ fn replay_sends_the_recorded_bytes() {
     );
     println!("replay: {n} messages, byte-identical per topic");
 }
+
+/// A full disk mid-run (a file of the recording that is `/dev/full`, which fails every write
+/// with ENOSPC): `grains-record` stops with an error naming the file and the cause, the run ends
+/// as failed instead of running on unrecorded, and everything stored before is recoverable.
+#[test]
+fn disk_full_mid_run_fails_loudly_and_keeps_what_was_recorded() {
+    let d = tmp("full");
+    let run = format!("recfull{}", std::process::id());
+    std::fs::create_dir_all(d.join(&run)).unwrap();
+    // The analysis table arrives only after the analyzer has seen frames: the disk fills mid-run.
+    std::os::unix::fs::symlink("/dev/full", d.join(&run).join("analysis_cooling.parquet")).unwrap();
+    let rec = Command::new(env!("CARGO_BIN_EXE_grains-record"))
+        .args(["--run", &run, "--dir"])
+        .arg(&d)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let an = Command::new(grains().with_file_name("grains-analyze"))
+        .args(["cooling", "--run", &run])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let scene = SCENE
+        .replace("steps = 400", "steps = 200000")
+        .replace("every = 20", "every = 10");
+    let status = run_scene(&scene, &d, &run, 2).wait().unwrap();
+    let o = rec.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!("grains-record: {err}");
+    let mut an = an;
+    let _ = an.kill();
+    let _ = an.wait();
+    assert_eq!(o.status.code(), Some(1), "the recorder fails");
+    assert!(err.contains("analysis_cooling"), "names the file: {err}");
+    assert!(
+        err.to_lowercase().contains("no space left"),
+        "names the cause: {err}"
+    );
+    assert_eq!(status.code(), Some(1), "the run ends as failed");
+    let dst = d.join("recovered.mcap");
+    let o = Command::new(env!("CARGO_BIN_EXE_grains-record"))
+        .arg("recover")
+        .arg(d.join(&run).join("run.mcap"))
+        .arg("--out")
+        .arg(&dst)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{o:?}");
+    let s = seqs(&dst, false);
+    let frames = &s[&format!("grains/{run}/frame/particles")];
+    assert!(!frames.is_empty());
+    for (topic, v) in &s {
+        if topic.contains("/analysis/") {
+            // The analyzer's topic appears after the recorder subscribed; discovery may miss its
+            // first messages, but what was stored has no holes.
+            let mut w = v.clone();
+            w.sort_unstable();
+            assert!(
+                w.windows(2).all(|p| p[1] == p[0] + 1),
+                "{topic}: hole in {w:?}"
+            );
+        } else {
+            assert!(
+                gapless(v),
+                "{topic}: a message stored before the disk filled is missing"
+            );
+        }
+    }
+    println!(
+        "disk full: recorder failed naming the file; run failed; {} frames recovered, gapless",
+        frames.len()
+    );
+}

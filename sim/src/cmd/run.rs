@@ -38,6 +38,9 @@ pub fn exec(args: RunArgs) -> anyhow::Result<ExitCode> {
         b.stepper.kernel().name(),
         args.publish.bus.bus
     );
+    if let Some(d) = &b.description {
+        println!("{d}");
+    }
     if b.equilibration_collisions > 0.0 {
         println!(
             "equilibrated elastically for {:.2} collisions per particle",

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 const EXPLAIN: &str = "\
 name                      free-form name (default: file stem)
 kind                      collision | cooling | shear | gas-solid (default cooling)
+description               what the scene is and changes against its reference (printed at start)
 seed                      random seed (default 1)
 [domain] box              [Lx, Ly, Lz] in m, each > 0            (or)
 [domain] solid_fraction   φ in (0, 0.74): cube sized for the particles
@@ -46,6 +47,9 @@ pub fn exec(args: SceneArgs) -> anyhow::Result<ExitCode> {
     match scene.build() {
         Ok(b) => {
             println!("scene {} ({}), {} steps", b.name, b.kind, b.steps);
+            if let Some(d) = &b.description {
+                println!("{d}");
+            }
             print!("{}", b.table);
             Ok(ExitCode::SUCCESS)
         }

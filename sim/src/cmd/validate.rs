@@ -95,6 +95,9 @@ fn run_scene(
         b.stepper.dt,
         b.timestep.limited_by
     );
+    if let Some(d) = &b.description {
+        println!("   {d}");
+    }
     for w in &b.table.warnings {
         println!("   warning: {w}");
     }

@@ -52,6 +52,8 @@ pub struct Built {
     pub name: String,
     /// Scene kind (cooling, shear, collision, gas-solid).
     pub kind: String,
+    /// The scene's description (what it changes against its reference).
+    pub description: Option<String>,
     /// Seed used.
     pub seed: u64,
     /// Initial state (after equilibration, clock at 0).
@@ -391,6 +393,7 @@ impl Scene {
         Ok(Built {
             name,
             kind: f.kind.clone().unwrap_or_else(|| "cooling".into()),
+            description: f.description.clone(),
             seed,
             world,
             stepper,

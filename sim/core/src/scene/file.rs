@@ -12,6 +12,8 @@ pub struct SceneFile {
     pub name: Option<String>,
     /// Scene kind for viewers and analyzers: collision, cooling, shear, gas-solid (default cooling).
     pub kind: Option<String>,
+    /// What the scene is and what it changes against its reference (printed at start).
+    pub description: Option<String>,
     /// Random seed for placement and velocities (default 1).
     pub seed: Option<u64>,
     /// Periodic box.
