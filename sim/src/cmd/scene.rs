@@ -28,6 +28,7 @@ seed                      random seed (default 1)
 [time] skin               Verlet skin in largest diameters, > 0 (default 0.1)
 [time] dashpot_velocity   predicted (default: full-step velocity) | half_step (as LAMMPS)
 [guard] max_overlap       δ/l_ref in (0, 1) before the run stops as unstable (default 0.1)
+[guard] energy_growth     energy rise above its minimum, in units of the kinetic energy there, > 0 (default 0.05; no gravity)
 [output] every            steps between frames >= 1 (default 100)
 ";
 

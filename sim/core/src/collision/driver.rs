@@ -210,7 +210,7 @@ pub fn setup(spec: &CollisionSpec) -> Result<Setup, String> {
         ts.dt,
         GuardConfig {
             max_overlap: 0.5,
-            finite_every: 1,
+            ..Default::default()
         },
     );
     stepper.set_dashpot_velocity(spec.dashpot);

@@ -354,8 +354,21 @@ impl Scene {
                 format!("{max_overlap} is out of range; allowed: (0, 1)"),
             ));
         }
+        let energy_growth = f
+            .guard
+            .as_ref()
+            .and_then(|g| g.energy_growth)
+            .unwrap_or(0.05);
+        if !(energy_growth > 0.0 && energy_growth.is_finite()) {
+            return Err(self.err(
+                "guard",
+                Some("energy_growth"),
+                format!("{energy_growth} is out of range; allowed: > 0"),
+            ));
+        }
         let guard = GuardConfig {
             max_overlap,
+            energy_growth: Some(energy_growth),
             ..Default::default()
         };
 

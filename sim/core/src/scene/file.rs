@@ -125,6 +125,10 @@ pub struct TimeSpec {
 pub struct GuardSpec {
     /// Largest overlap δ/l_ref before the run stops as unstable, in (0, 1) (default 0.1).
     pub max_overlap: Option<f64>,
+    /// Largest rise of the total energy above its running minimum, as a fraction of the kinetic
+    /// energy there, before the run stops as unstable; > 0 (default 0.05). Checked every 50 steps
+    /// in scenes without gravity.
+    pub energy_growth: Option<f64>,
 }
 
 /// `[output]`.

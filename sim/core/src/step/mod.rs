@@ -12,7 +12,7 @@ mod pair_kernel;
 mod timers;
 
 pub use forces::{Forces, KindForces};
-pub use guard::{GuardConfig, Instability, InstabilityKind};
+pub use guard::{EnergyWatch, GuardConfig, Instability, InstabilityKind};
 pub use pair_kernel::{ContactEvent, Pair, PairEnergy, PairHistory, PairKernel, PairStats};
 pub use timers::StageTimers;
 
@@ -77,6 +77,7 @@ pub struct Stepper {
     primed: bool,
     dashpot: DashpotVelocity,
     old: Forces,
+    energy: EnergyWatch,
 }
 
 impl Stepper {
@@ -98,6 +99,7 @@ impl Stepper {
             primed: false,
             dashpot: DashpotVelocity::default(),
             old: Forces::default(),
+            energy: EnergyWatch::default(),
         }
     }
 
@@ -207,13 +209,46 @@ impl Stepper {
         world.step += 1;
         world.time += dt;
         let t4 = Instant::now();
-        let verdict = self.guard.check(world, &pairs);
+        let verdict = self
+            .guard
+            .check(world, &pairs)
+            .and_then(|()| self.check_energy(world));
         for e in &self.events {
             sink.contact(world.step, e);
         }
         let t5 = Instant::now();
         self.timers.add(t0, t1, t2, t3, t4, t5, pairs.rebuilt);
         verdict.map(|()| StepReport { pairs })
+    }
+
+    /// The energy-growth guard (ch2 §6: instability is detected, not integrated).
+    fn check_energy(&mut self, world: &World) -> Result<(), Instability> {
+        let Some(bound) = self.guard.energy_growth else {
+            return Ok(());
+        };
+        if self.body.is_some() || !world.step.is_multiple_of(self.guard.energy_every.max(1)) {
+            return Ok(());
+        }
+        let p = &world.particles;
+        let k = p.kinetic_translational() + p.kinetic_rotational();
+        let e = self.energy(world);
+        match self.energy.update(e, k, bound) {
+            None => Ok(()),
+            Some((minimum, kinetic)) => {
+                let mut order: Vec<usize> = (0..p.len()).collect();
+                order.sort_by(|&a, &b| p.vel[b].norm_squared().total_cmp(&p.vel[a].norm_squared()));
+                Err(Instability {
+                    step: world.step,
+                    ids: order.iter().take(3).map(|&i| p.id[i]).collect(),
+                    kind: InstabilityKind::EnergyGrowth {
+                        minimum,
+                        now: e,
+                        kinetic,
+                        bound,
+                    },
+                })
+            }
+        }
     }
 
     fn add_body(&mut self, p: &Particles) {
