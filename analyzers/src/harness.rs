@@ -65,6 +65,7 @@ struct RunState {
     info: Option<RunInfo>,
     start_step: u64,
     early: VecDeque<(Header, Frame)>,
+    early_contacts: Vec<(Header, Vec<contacts::Event>)>,
     pending: VecDeque<(Header, Frame)>,
     contacts_step: Option<u64>,
     frames_seen: u64,
@@ -116,6 +117,7 @@ impl Harness {
                     info: None,
                     start_step: 0,
                     early: VecDeque::new(),
+                    early_contacts: Vec::new(),
                     pending: VecDeque::new(),
                     contacts_step: None,
                     frames_seen: 0,
@@ -175,6 +177,14 @@ impl Harness {
                     })?;
                 }
                 r.start_step = msg.header.step;
+                // Contact events that came before run/start (topics are not ordered against
+                // each other), in the order they came.
+                for (h, ev) in r.early_contacts.drain(..) {
+                    for a in r.analyzers.iter_mut().filter(|a| a.needs().contacts) {
+                        a.contacts(&info, &h, &ev)?;
+                    }
+                    r.contacts_step = r.contacts_step.max(Some(h.step));
+                }
                 r.info = Some(info);
                 let early: Vec<_> = r.early.drain(..).collect();
                 for (h, f) in early {
@@ -203,6 +213,8 @@ impl Harness {
                             a.contacts(info, &msg.header, &ev)?;
                         }
                         r.contacts_step = r.contacts_step.max(Some(msg.header.step));
+                    } else {
+                        r.early_contacts.push((msg.header.clone(), ev));
                     }
                 }
             }
@@ -354,4 +366,140 @@ fn write_arrow(
         .write(&o.batch)
         .with_context(|| format!("writing analysis_{} of run {run_id}", o.name))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grains_core::{Particles, Vec3};
+    use grains_stream::codec::decode;
+    use grains_stream::schema::contacts::Event;
+    use grains_stream::schema::run_end::Status;
+    use grains_stream::schema::run_start::{Param, RunStart};
+
+    fn msg(stream: &str, seq: u64, step: u64, batch: &arrow::array::RecordBatch) -> Message {
+        let h = Header {
+            run_id: "h".into(),
+            stream: stream.into(),
+            seq,
+            step,
+            time: step as f64 * 1e-3,
+            wall_time: 0.0,
+        };
+        decode(&grains_stream::bus::encode_message(&h, batch).unwrap()).unwrap()
+    }
+
+    /// run/start, three frames, two contact messages and run/end of a small synthetic run.
+    fn run() -> (Message, Vec<Message>, Vec<Message>, Message) {
+        let param = |name: &str, value: f64| Param {
+            name: name.into(),
+            value,
+            unit: "-".into(),
+            note: String::new(),
+        };
+        let start = RunStart {
+            run_id: "h".into(),
+            name: "h".into(),
+            kind: "cooling".into(),
+            scene: String::new(),
+            seed: 1,
+            code_version: "test".into(),
+            n_particles: 4,
+            box_l: [10.0; 3],
+            dt: 1e-3,
+            dt_limited_by: "contact".into(),
+            steps: 20,
+            output_every: 10,
+            params: vec![
+                param("T0", 1.0),
+                param("eps", 0.7),
+                param("phi", 0.05),
+                param("D", 1.0),
+                param("t_c", 2e-3),
+                param("Ha0", 1.0),
+                param("cutoff_d0", 10.0),
+                param("d0", 0.01),
+            ],
+            warnings: vec![],
+        };
+        let frames = (0..3u64)
+            .map(|k| {
+                let mut p = Particles::with_capacity(4);
+                for i in 0..4u64 {
+                    let x = i as f64 * 1.001 + 0.1 * k as f64;
+                    p.push(i, 0, Vec3::new(x, 5.0, 5.0), 0.5, 1.0);
+                    p.vel[i as usize] = Vec3::new(0.3 * i as f64 - k as f64 * 0.1, 0.2, -0.1);
+                }
+                msg(
+                    "frame/particles",
+                    k,
+                    10 * k,
+                    &particles::encode(&p, None).unwrap(),
+                )
+            })
+            .collect();
+        let ev = |step, began, i, j| Event {
+            step,
+            began,
+            id_i: i,
+            id_j: j,
+            v_n: -0.5,
+        };
+        let contacts = vec![
+            msg(
+                "events/contacts",
+                0,
+                10,
+                &contacts::encode(&[ev(3, true, 0, 1), ev(5, false, 0, 1), ev(6, true, 0, 1)])
+                    .unwrap(),
+            ),
+            msg(
+                "events/contacts",
+                1,
+                20,
+                &contacts::encode(&[ev(12, true, 2, 3)]).unwrap(),
+            ),
+        ];
+        let end = RunEnd {
+            status: Status::Completed,
+            message: String::new(),
+            steps: 20,
+            wall_seconds: 0.1,
+            counts: vec![("frame/particles".into(), 3), ("events/contacts".into(), 2)],
+        };
+        (
+            msg("run/start", 0, 0, &run_start::encode(&start).unwrap()),
+            frames,
+            contacts,
+            msg("run/end", 0, 20, &run_end::encode(&end).unwrap()),
+        )
+    }
+
+    fn outputs(order: &[&Message]) -> Vec<(String, u64, arrow::array::RecordBatch)> {
+        let mut h = Harness::new("cooling,clusters,pairs", Options::default(), None).unwrap();
+        let mut out = Vec::new();
+        for m in order {
+            out.extend(h.feed(m).unwrap());
+        }
+        let (rest, reports) = h.finish_all().unwrap();
+        out.extend(rest);
+        assert_eq!(reports.len(), 1);
+        assert_eq!(reports[0].frames, 3);
+        out.into_iter()
+            .map(|e| (e.output.name, e.source.seq, e.output.batch))
+            .collect()
+    }
+
+    /// Topics are not ordered against each other on iceoryx2 (and in a recording): contact
+    /// events before run/start, or after the frame they close, give the same tables.
+    #[test]
+    fn outputs_do_not_depend_on_the_order_across_topics() {
+        let (s, f, c, e) = run();
+        let a = outputs(&[&s, &f[0], &c[0], &f[1], &c[1], &f[2], &e]);
+        let b = outputs(&[&c[0], &f[0], &c[1], &s, &f[1], &f[2], &e]);
+        let d = outputs(&[&s, &f[0], &f[1], &f[2], &c[0], &c[1], &e]);
+        assert_eq!(a.len(), 15, "5 outputs for each of 3 frames");
+        assert_eq!(a, b);
+        assert_eq!(a, d);
+    }
 }

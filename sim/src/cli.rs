@@ -62,6 +62,37 @@ pub enum Command {
     Topics(TopicsArgs),
     /// Run validation scenes with the analyzers attached and compare with theory (table + PNG).
     Validate(ValidateArgs),
+    /// What accuracy costs in time: sweep the accuracy knobs, measure error and cost (table + PNG).
+    Study(StudyArgs),
+}
+
+/// What `grains study accuracy` sweeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StudyCase {
+    /// Binary collisions: ε_c and ε_eff against the exact solutions (ch2 §5).
+    Collision,
+    /// The cohesive cooling gas: T(t) against the stiffest, finest run of the same seed.
+    Cooling,
+}
+
+/// Which study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StudyKind {
+    /// Error against cost over the accuracy knobs.
+    Accuracy,
+}
+
+/// `grains study`.
+#[derive(Debug, Args)]
+pub struct StudyArgs {
+    /// The study.
+    pub kind: StudyKind,
+    /// The case.
+    #[arg(long, default_value = "collision")]
+    pub case: StudyCase,
+    /// Output directory for the CSV, Arrow and PNG files.
+    #[arg(long, default_value = "study")]
+    pub out: PathBuf,
 }
 
 /// What `grains validate` checks.

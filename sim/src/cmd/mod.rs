@@ -7,6 +7,7 @@ pub mod effects;
 pub mod resume;
 pub mod run;
 pub mod scene;
+pub mod study;
 pub mod topics;
 pub mod validate;
 
