@@ -138,11 +138,14 @@ fn collision_points() -> anyhow::Result<Vec<Point>> {
     Ok(out)
 }
 
+/// The cohesive cooling gas of the study (ε = 0.7, |Ha0| = 2.4, N = 2000, to t = 2.5 ≈ 0.3
+/// τ_Haff). The well policy is relaxed to its floor (10 steps per crossing) so the contact
+/// limits Δt at every point and the swept knobs are the ones that set the cost.
 const COOLING: &str = "name = \"study-cooling\"\nkind = \"cooling\"\nseed = 7\n[domain]\nsolid_fraction = 0.0844\n\
 [particles]\ncount = 2000\ndiameter = 1.0\ndensity = 1.0\n[initial]\nplacement = \"random\"\ntemperature = 1.0\n\
 [effects.contact]\nmodel = \"lsd\"\nstiffness = STIFF\nrestitution = 0.7\n\
 [effects.cohesion]\nmodel = \"vdw_well\"\nha0 = 2.4\nd0_ratio = 100.0\ncutoff = 10.0\n\
-[time]\nduration = 2.5\nsteps_per_contact = SPC\n";
+[time]\nduration = 2.5\nsteps_per_contact = SPC\nsteps_per_well = 10.0\n";
 
 /// T(t) and ⟨Z⟩(t) at 50 sample times of a cooling run, with its cost.
 fn cooling_run(k: f64, spc: f64) -> anyhow::Result<(Vec<f64>, Vec<f64>, f64, f64)> {
@@ -305,8 +308,8 @@ pub fn exec(a: StudyArgs) -> anyhow::Result<ExitCode> {
     };
     let front = pareto(&points);
     println!(
-        "{:<18} {:>12} {:>11} {:>14} {:>14} {:>10} {}",
-        "sweep", "value", "error", "steps/time", "wall s/time", "err*steps", "front"
+        "{:<18} {:>12} {:>11} {:>14} {:>14} {:>10} front",
+        "sweep", "value", "error", "steps/time", "wall s/time", "err*steps"
     );
     for (i, q) in points.iter().enumerate() {
         println!(
@@ -329,10 +332,30 @@ pub fn exec(a: StudyArgs) -> anyhow::Result<ExitCode> {
     c.sort_by(f64::total_cmp);
     let law = c.get(c.len() / 2).copied().unwrap_or(f64::NAN);
     let stiff: Vec<&Point> = points.iter().filter(|q| q.sweep == "stiffness").collect();
-    if stiff.len() >= 2 {
-        let (a0, a1) = (stiff[0], stiff[stiff.len() - 1]);
-        let slope = (a1.error / a0.error).ln() / (a1.steps_per_time / a0.steps_per_time).ln();
-        println!("stiffness sweep: log-log slope of error against steps per unit time {slope:.3} (ch2 §8 law: -1); C = {law:.3e}");
+    // Slope over the contact-limited points (steps per unit time rising with k*); where the
+    // well limits Δt, softening no longer buys speed (ch2 §8).
+    let limited: Vec<&&Point> = stiff
+        .iter()
+        .enumerate()
+        .filter(|(k, q)| *k > 0 && q.steps_per_time > 2.0 * stiff[k - 1].steps_per_time)
+        .map(|(_, q)| q)
+        .collect();
+    if limited.len() >= 2 {
+        let xy: Vec<(f64, f64)> = limited
+            .iter()
+            .map(|q| (q.steps_per_time.ln(), q.error.ln()))
+            .collect();
+        let n = xy.len() as f64;
+        let (mx, my) = (
+            xy.iter().map(|p| p.0).sum::<f64>() / n,
+            xy.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        let slope = xy.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+            / xy.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+        println!(
+            "stiffness sweep, {} contact-limited points: log-log slope of error against steps per unit time {slope:.3} (ch2 §8 law: -1); C = {law:.3e}",
+            limited.len()
+        );
     }
     write_tables(&a.out, name, &points, &front)?;
     let sweeps = ["steps_per_contact", "stiffness", "steps_per_well"];
