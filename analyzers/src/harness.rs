@@ -23,8 +23,9 @@ use std::fs::File;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-/// Frames held back waiting for their contact events before they are analysed without them.
-const HOLD_FRAMES: usize = 8;
+/// Frames held back (live, lossy) waiting for their contact events before they are analysed
+/// without them.
+pub const HOLD_FRAMES: usize = 8;
 /// Frames kept while `run/start` has not arrived (a late joiner gets it from history).
 const EARLY_FRAMES: usize = 16;
 
@@ -70,7 +71,9 @@ struct RunState {
     contacts_step: Option<u64>,
     frames_seen: u64,
     contacts_seen: u64,
-    end: Option<(RunEnd, Instant)>,
+    end: Option<RunEnd>,
+    /// When the last message of this run arrived.
+    last_msg: Instant,
     report: RunReport,
     writers: HashMap<String, FileWriter<File>>,
 }
@@ -83,6 +86,9 @@ pub struct Harness {
     runs: BTreeMap<String, RunState>,
     /// Print each analyzer's summary line at every frame.
     pub print: bool,
+    /// Frames held back waiting for their contact events ([`HOLD_FRAMES`] live; unbounded over
+    /// a file, where every event is there to be read).
+    pub hold_frames: usize,
 }
 
 impl Harness {
@@ -95,14 +101,8 @@ impl Harness {
             out_dir,
             runs: BTreeMap::new(),
             print: false,
+            hold_frames: HOLD_FRAMES,
         })
-    }
-
-    /// Whether any analyzer wants contact events.
-    pub fn needs_contacts(&self) -> bool {
-        registry::build(&self.names, &self.options)
-            .map(|v| v.iter().any(|a| a.needs().contacts))
-            .unwrap_or(true)
     }
 
     fn run(&mut self, run_id: &str) -> anyhow::Result<&mut RunState> {
@@ -123,6 +123,7 @@ impl Harness {
                     frames_seen: 0,
                     contacts_seen: 0,
                     end: None,
+                    last_msg: Instant::now(),
                     report: RunReport {
                         run_id: run_id.to_string(),
                         ..Default::default()
@@ -161,8 +162,10 @@ impl Harness {
     pub fn feed(&mut self, msg: &Message) -> anyhow::Result<Vec<Emitted>> {
         let run_id = msg.header.run_id.clone();
         let print = self.print;
+        let hold = self.hold_frames;
         let out_dir = self.out_dir.clone();
         let r = self.run(&run_id)?;
+        r.last_msg = Instant::now();
         let mut out = Vec::new();
         match msg.header.stream.as_str() {
             streams::RUN_START => {
@@ -205,6 +208,12 @@ impl Harness {
                 r.pending.push_back((msg.header.clone(), f));
             }
             streams::CONTACTS => {
+                if r.contacts_seen == 0 && msg.header.seq > 0 {
+                    // Joined late: the events before this message are not ours to count.
+                    r.report.contacts_missed += msg.header.seq;
+                    r.contacts_seen += msg.header.seq;
+                    tracing::warn!(run = %run_id, missed = msg.header.seq, "joined after the first contact events");
+                }
                 r.contacts_seen += 1;
                 if r.needs_contacts {
                     let ev = contacts::decode(&msg.batch)?;
@@ -221,16 +230,18 @@ impl Harness {
             streams::RUN_END => {
                 let end = run_end::decode(&msg.batch)?;
                 r.report.status = Some(end.status.name().to_string());
-                r.end = Some((end, Instant::now()));
+                r.end = Some(end);
             }
             _ => return Ok(out),
         }
-        drain(r, false, print, &out_dir, &mut out)?;
+        drain(r, false, hold, print, &out_dir, &mut out)?;
         Ok(out)
     }
 
-    /// Ends the runs whose `run/end` has arrived with every frame it counts, or whose `run/end`
-    /// is older than `grace` (messages lost). Returns their reports.
+    /// Ends the runs whose `run/end` has arrived with every frame it counts, or that have sent
+    /// nothing for `grace` since (messages lost; a lossless subscriber may still be draining its
+    /// buffer long after the run ended, so the clock restarts with every message). Returns their
+    /// reports.
     pub fn finish_ready(
         &mut self,
         grace: Duration,
@@ -239,11 +250,11 @@ impl Harness {
             .runs
             .iter()
             .filter(|(_, r)| match &r.end {
-                Some((end, at)) => {
+                Some(end) => {
                     let want = |s: &str| end.counts.iter().find(|c| c.0 == s).map_or(0, |c| c.1);
                     (r.frames_seen >= want(streams::PARTICLES)
                         && r.contacts_seen >= want(streams::CONTACTS))
-                        || at.elapsed() >= grace
+                        || r.last_msg.elapsed() >= grace
                 }
                 None => false,
             })
@@ -265,7 +276,14 @@ impl Harness {
             let Some(mut r) = self.runs.remove(id) else {
                 continue;
             };
-            drain(&mut r, true, self.print, &self.out_dir, &mut out)?;
+            drain(
+                &mut r,
+                true,
+                self.hold_frames,
+                self.print,
+                &self.out_dir,
+                &mut out,
+            )?;
             for (name, mut w) in r.writers.drain() {
                 w.finish()
                     .with_context(|| format!("closing the Arrow file of {name} for run {id}"))?;
@@ -290,6 +308,7 @@ impl Harness {
 fn drain(
     r: &mut RunState,
     force: bool,
+    hold: usize,
     print: bool,
     out_dir: &Option<PathBuf>,
     out: &mut Vec<Emitted>,
@@ -300,8 +319,10 @@ fn drain(
     while let Some((h, _)) = r.pending.front() {
         let have_contacts =
             !r.needs_contacts || h.step <= r.start_step || r.contacts_step >= Some(h.step);
-        let ended = r.end.is_some();
-        if !(have_contacts || force || ended || r.pending.len() > HOLD_FRAMES) {
+        // run/end may overtake the last contact events (topics are not ordered against each
+        // other): after it, frames still wait for their events until `finish_ready` sees every
+        // message counted, or its grace runs out and forces them.
+        if !(have_contacts || force || r.pending.len() > hold) {
             break;
         }
         let (h, f) = r.pending.pop_front().expect("front exists");
@@ -498,6 +519,9 @@ mod tests {
         let a = outputs(&[&s, &f[0], &c[0], &f[1], &c[1], &f[2], &e]);
         let b = outputs(&[&c[0], &f[0], &c[1], &s, &f[1], &f[2], &e]);
         let d = outputs(&[&s, &f[0], &f[1], &f[2], &c[0], &c[1], &e]);
+        // run/end overtaking the last frame's contact events.
+        let g = outputs(&[&s, &f[0], &c[0], &f[1], &f[2], &e, &c[1]]);
+        assert_eq!(a, g);
         assert_eq!(a.len(), 15, "5 outputs for each of 3 frames");
         assert_eq!(a, b);
         assert_eq!(a, d);

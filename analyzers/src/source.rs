@@ -1,59 +1,32 @@
-//! Where messages come from: the live bus (one lossy or lossless subscription per stream the
-//! analyzers read) or a recorded MCAP file (read in file order, up to its last complete chunk).
+//! Where messages come from: the live bus (one lossy or lossless subscription to the run's
+//! streams) or a recorded MCAP file (read in file order, up to its last complete chunk).
 
 use anyhow::Context;
 use grains_stream::bus::{Bus, BusError, Delivery, Inlet, Received};
 use grains_stream::codec::{decode, Message};
-use grains_stream::topic::{streams, TopicPattern};
+use grains_stream::topic::TopicPattern;
 use std::path::Path;
 use std::time::Duration;
 
-/// Subscriptions to the streams of `run` (an id or `*`).
+/// The subscription to the streams of `run` (an id or `*`).
 pub struct LiveSource {
-    inlets: Vec<Inlet>,
-    next: usize,
+    inlet: Inlet,
 }
 
 impl LiveSource {
-    /// Subscribes to run/start, frames, run/end and (when `contacts`) contact events.
-    pub fn open(
-        bus: &dyn Bus,
-        run: &str,
-        contacts: bool,
-        delivery: Delivery,
-    ) -> Result<Self, BusError> {
-        let mut list = vec![streams::RUN_START, streams::PARTICLES, streams::RUN_END];
-        if contacts {
-            list.push(streams::CONTACTS);
-        }
-        let inlets = list
-            .into_iter()
-            .map(|s| {
-                Ok(Inlet::new(
-                    bus.subscriber(&TopicPattern::run_stream(run, s), delivery)?,
-                ))
-            })
-            .collect::<Result<Vec<_>, BusError>>()?;
-        Ok(Self { inlets, next: 0 })
+    /// Subscribes to every stream of the run with one subscriber (`grains/<run>/**`); the
+    /// harness reads run/start, frames, contact events and run/end and passes over the rest.
+    /// One subscriber, because iceoryx2 connects its ports in one scan with `run/end` last: a run
+    /// that waits for our `run/end` and frame subscriptions finds the contact events connected
+    /// too, so none of the first events is lost.
+    pub fn open(bus: &dyn Bus, run: &str, delivery: Delivery) -> Result<Self, BusError> {
+        let inlet = Inlet::new(bus.subscriber(&TopicPattern::run_stream(run, "**"), delivery)?);
+        Ok(Self { inlet })
     }
 
-    /// Next event from any stream within `timeout`.
+    /// Next event within `timeout`.
     pub fn recv(&mut self, timeout: Duration) -> Result<Option<Received>, BusError> {
-        let t0 = std::time::Instant::now();
-        loop {
-            let n = self.inlets.len();
-            for k in 0..n {
-                let i = (self.next + k) % n;
-                if let Some(r) = self.inlets[i].recv_timeout(Duration::ZERO)? {
-                    self.next = (i + 1) % n;
-                    return Ok(Some(r));
-                }
-            }
-            if t0.elapsed() >= timeout {
-                return Ok(None);
-            }
-            std::thread::sleep(Duration::from_millis(1));
-        }
+        self.inlet.recv_timeout(timeout)
     }
 }
 

@@ -66,7 +66,11 @@ fn frames_and_skipped(out: &Output) -> (u64, u64) {
         .filter(|w| !w.is_empty())
         .map(|w| w.parse().unwrap())
         .collect();
-    // The run id has no digits here ("an-..." is avoided): the first two numbers are the counts.
+    // The run id has no digits here ("an-..." is avoided): the first numbers are the counts.
+    assert_eq!(
+        nums[2], 0,
+        "frames analysed without their contact events: {line}"
+    );
     (nums[0], nums[1])
 }
 
@@ -156,6 +160,7 @@ fn offline_and_replayed_analysis_equal_the_live_tables() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{o:?}");
+    assert_eq!(frames_and_skipped(&o), (101, 0));
     let (a, b) = (files_of(&live.join(run)), files_of(&offline.join(run)));
     assert_eq!(
         a.len(),

@@ -336,3 +336,78 @@ fn grazing_frictional_impacts_never_gain_energy() {
         assert!(kmax <= k0 * (1.0 + 1e-9), "b/D {b_over_d} gained energy");
     }
 }
+
+/// Polydisperse LSD: every pair type gets its damping from (ε, t_c) with its own reduced mass, so
+/// small-small, large-large and small-large impacts all rebound with the restitution asked for.
+#[test]
+fn polydisperse_pairs_each_get_the_restitution_asked_for() {
+    for (d1, d2) in [(1.0, 1.0), (2.0, 2.0), (1.0, 2.0)] {
+        let text = format!(
+            "seed = 1\n[domain]\nbox = [20.0, 20.0, 20.0]\n[particles]\ncount = 2\n\
+             [[particles.species]]\ndiameter = {d1:?}\ndensity = 1.0\nfraction = 0.5\n\
+             [[particles.species]]\ndiameter = {d2:?}\ndensity = 1.0\nfraction = 0.5\n\
+             [initial]\nplacement = \"lattice\"\ntemperature = 0.0\n[reference]\nspeed = 1.0\n\
+             [effects.contact]\nmodel = \"lsd\"\nstiffness = 1e5\nrestitution = 0.7\n[time]\nsteps = 1\n"
+        );
+        let mut b = build(&text);
+        let p = &mut b.world.particles;
+        let (r0, r1) = (p.radius[0], p.radius[1]);
+        p.pos[0] = Vec3::new(5.0, 10.0, 10.0);
+        p.pos[1] = Vec3::new(5.0 + r0 + r1 + 0.05, 10.0, 10.0);
+        p.vel[0] = Vec3::new(0.5, 0.0, 0.0);
+        p.vel[1] = Vec3::new(-0.5, 0.0, 0.0);
+        b.stepper.prime(&b.world);
+        let mut began = false;
+        for _ in 0..100_000 {
+            let r = b.stepper.step(&mut b.world, &mut ()).unwrap();
+            if r.pairs.contacts > 0 {
+                began = true;
+            } else if began {
+                break;
+            }
+        }
+        let p = &b.world.particles;
+        let eps = (p.vel[1].x - p.vel[0].x) / 1.0;
+        println!("diameters {d1} + {d2}: restitution {eps:.5}");
+        assert!(began);
+        assert!(
+            (eps / 0.7 - 1.0).abs() < 0.015,
+            "diameters {d1} + {d2}: {eps}"
+        );
+    }
+}
+
+/// A long elastic run (1e6 steps, 2000 spheres, φ = 0.1): the energy error stays a bounded random
+/// walk, with no secular drift between the first and the second half.
+#[test]
+fn long_elastic_run_has_no_secular_energy_drift() {
+    let text = "seed = 9\n[domain]\nsolid_fraction = 0.1\n[particles]\ncount = 2000\ndiameter = 1.0\ndensity = 1.0\n\
+        [initial]\nplacement = \"random\"\ntemperature = 1.0\n\
+        [effects.contact]\nmodel = \"lsd\"\nstiffness = 1e5\nrestitution = 1.0\n[time]\nsteps = 1000000\n";
+    let mut b = build(text);
+    b.stepper.prime(&b.world);
+    let e0 = b.stepper.energy(&b.world);
+    let steps = 1_000_000u64;
+    let (mut dev_first, mut dev_second) = (0.0f64, 0.0f64);
+    let mut mean = [0.0f64; 2];
+    for k in 1..=steps {
+        b.stepper.step(&mut b.world, &mut ()).unwrap();
+        if k % 1000 == 0 {
+            let d = b.stepper.energy(&b.world) / e0 - 1.0;
+            let half = (k > steps / 2) as usize;
+            mean[half] += d / 500.0;
+            if half == 0 {
+                dev_first = dev_first.max(d.abs());
+            } else {
+                dev_second = dev_second.max(d.abs());
+            }
+        }
+    }
+    println!(
+        "1e6 elastic steps: max |E/E0 - 1| first half {dev_first:.2e}, second half {dev_second:.2e}; mean {:.2e} then {:.2e}",
+        mean[0], mean[1]
+    );
+    assert!(dev_first.max(dev_second) < 1e-3);
+    // A secular drift would move the mean by as much again in the second half.
+    assert!((mean[1] - mean[0]).abs() < 2e-4);
+}

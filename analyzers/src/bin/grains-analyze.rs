@@ -127,7 +127,7 @@ fn live(a: &Args, h: &mut Harness) -> anyhow::Result<ExitCode> {
     } else {
         Delivery::Lossy
     };
-    let mut src = LiveSource::open(&*bus, &a.run, h.needs_contacts(), delivery)?;
+    let mut src = LiveSource::open(&*bus, &a.run, delivery)?;
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed)) {
@@ -211,6 +211,13 @@ fn main() -> ExitCode {
         }
     };
     h.print = a.print;
+    // Over a file every contact event can be read, so frames wait for theirs; a lossless live
+    // subscription cannot lose them either, so it may wait longer than a lossy one.
+    if a.from.is_some() {
+        h.hold_frames = usize::MAX;
+    } else if a.lossless {
+        h.hold_frames = 64;
+    }
     let r = if a.from.is_some() {
         offline(&a, &mut h)
     } else {

@@ -1,6 +1,6 @@
 //! `grains study accuracy --case collision|cooling`: what accuracy costs in time. Sweeps the
 //! knobs a user turns (steps per contact time, stiffness k* over four decades at fixed physical
-//! cohesion, steps per well crossing; for the cooling gas steps per contact and k*), measures for
+//! cohesion and over six with the cohesion rescaled so Π is held, steps per well crossing; for the cooling gas steps per contact and k*), measures for
 //! every point the error against a reference and the cost (steps and wall-clock seconds per unit
 //! simulated time, in this process), and writes a table (stdout, CSV, Arrow IPC) and a log-log PNG
 //! of error against cost with the Pareto front and the ch2 §8 law error × cost = C.
@@ -113,7 +113,28 @@ fn collision_points() -> anyhow::Result<Vec<Point>> {
             wall_per_time: wall / sim,
         });
     }
-    // 3. Steps per well crossing for a fast, weakly cohesive impact (the well limits Δt):
+    // 3. Stiffness with the cohesion rescaled so Π is held (ch2 §8 method 3): Ha0 fixed, d0 and
+    //    Bo* changed together (k ∝ (l_ref/d0)²); the physics (ε_c(Π)) stays, only the cost moves.
+    for d0r in [1e2, 1e3, 1e4, 1e5] {
+        let spec = CollisionSpec {
+            bond: Some(bond_for(eps, 0.5, ha0, d0r)),
+            ha0,
+            d0_ratio: d0r,
+            ..base(eps)
+        };
+        let (r, wall) = timed(&spec)?;
+        let e = r.eps_c.context("the contact did not end")?;
+        let sim = r.steps as f64 * r.dt;
+        out.push(Point {
+            sweep: "stiffness_pi_held",
+            knob: "k* (at v_c), Π = 0.5 Π_crit held".into(),
+            value: r.exact.k_star,
+            error: (e / r.exact.eps_c - 1.0).abs(),
+            steps_per_time: 1.0 / r.dt,
+            wall_per_time: wall / sim,
+        });
+    }
+    // 4. Steps per well crossing for a fast, weakly cohesive impact (the well limits Δt):
     //    error of ε_eff against the kinematic law with the exact ε_c.
     for spw in [10.0, 20.0, 50.0, 100.0, 300.0] {
         let spec = CollisionSpec {
@@ -358,7 +379,12 @@ pub fn exec(a: StudyArgs) -> anyhow::Result<ExitCode> {
         );
     }
     write_tables(&a.out, name, &points, &front)?;
-    let sweeps = ["steps_per_contact", "stiffness", "steps_per_well"];
+    let sweeps = [
+        "steps_per_contact",
+        "stiffness",
+        "steps_per_well",
+        "stiffness_pi_held",
+    ];
     let mut series: Vec<Series> = sweeps
         .iter()
         .enumerate()
