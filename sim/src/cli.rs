@@ -64,6 +64,41 @@ pub enum Command {
     Validate(ValidateArgs),
     /// What accuracy costs in time: sweep the accuracy knobs, measure error and cost (table + PNG).
     Study(StudyArgs),
+    /// grains beside LAMMPS and LIGGGHTS on the same initial state: particle-steps/s and `ratio:`.
+    Bench(BenchArgs),
+}
+
+/// Peer codes for `grains bench`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Peer {
+    /// LAMMPS (`lmp`, pair_style gran/hooke).
+    Lammps,
+    /// LIGGGHTS (`liggghts`, hooke/stiffness).
+    Liggghts,
+    /// Both peers.
+    Both,
+    /// grains alone.
+    None,
+}
+
+/// `grains bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Peer to run beside grains (installed with `apt-get install lammps liggghts`).
+    #[arg(long, default_value = "both")]
+    pub peer: Peer,
+    /// Spheres per box side (N = n³; 27 gives the 19,683-sphere dilute gas, 47 gives 103,823).
+    #[arg(long, default_value_t = 27)]
+    pub n_side: usize,
+    /// Steps to time.
+    #[arg(long, default_value_t = 2000)]
+    pub steps: u64,
+    /// Thread (grains) and MPI rank (peers) counts to measure, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    pub threads_list: Vec<usize>,
+    /// Where the peers' inputs and logs go.
+    #[arg(long, default_value = "bench")]
+    pub work_dir: PathBuf,
 }
 
 /// What `grains study accuracy` sweeps.

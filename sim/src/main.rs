@@ -3,6 +3,7 @@
 
 mod cli;
 mod cmd;
+mod peers;
 mod plot;
 mod runner;
 mod scenes;
@@ -38,6 +39,7 @@ fn main() -> ExitCode {
         cli::Command::Topics(a) => cmd::topics::exec(a),
         cli::Command::Validate(a) => cmd::validate::exec(a),
         cli::Command::Study(a) => cmd::study::exec(a),
+        cli::Command::Bench(a) => cmd::bench::exec(a),
     };
     match res {
         Ok(code) => code,

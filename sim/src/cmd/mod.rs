@@ -1,5 +1,6 @@
 //! One file per subcommand; each exposes `exec(args) -> anyhow::Result<ExitCode>`.
 
+pub mod bench;
 pub mod children;
 pub mod collide;
 pub mod echo;

@@ -49,22 +49,67 @@ impl PeriodicBox {
     }
 
     /// Nearest periodic image of a separation vector.
+    ///
+    /// Separations of wrapped positions are within one box length, so one conditional shift
+    /// per axis is exact; `round` (a libm call on baseline x86-64) is kept only for larger ones.
     #[inline(always)]
     pub fn min_image(&self, d: Vec3) -> Vec3 {
         Vec3::new(
-            d.x - self.l.x * (d.x * self.inv_l.x).round(),
-            d.y - self.l.y * (d.y * self.inv_l.y).round(),
-            d.z - self.l.z * (d.z * self.inv_l.z).round(),
+            Self::nearest(d.x, self.l.x, self.inv_l.x),
+            Self::nearest(d.y, self.l.y, self.inv_l.y),
+            Self::nearest(d.z, self.l.z, self.inv_l.z),
         )
     }
 
+    #[inline(always)]
+    fn nearest(d: f64, l: f64, inv_l: f64) -> f64 {
+        let h = 0.5 * l;
+        if d > h {
+            let s = d - l;
+            if s > h {
+                d - l * (d * inv_l).round()
+            } else {
+                s
+            }
+        } else if d < -h {
+            let s = d + l;
+            if s < -h {
+                d - l * (d * inv_l).round()
+            } else {
+                s
+            }
+        } else {
+            d
+        }
+    }
+
     /// Maps a position back into the primary box.
+    ///
+    /// A particle moves far less than a box length per step, so one conditional shift is exact;
+    /// `floor` is kept for positions further out.
     #[inline(always)]
     pub fn wrap(&self, x: &mut Vec3) {
         for k in 0..3 {
-            let w = x[k] - self.l[k] * (x[k] * self.inv_l[k]).floor();
-            // floor can round up to L for tiny negative inputs; keep [0, L).
-            x[k] = if w >= self.l[k] { 0.0 } else { w };
+            let (l, v) = (self.l[k], x[k]);
+            let w = if v < 0.0 {
+                let s = v + l;
+                if s < 0.0 {
+                    v - l * (v * self.inv_l[k]).floor()
+                } else {
+                    s
+                }
+            } else if v >= l {
+                let s = v - l;
+                if s >= l {
+                    v - l * (v * self.inv_l[k]).floor()
+                } else {
+                    s
+                }
+            } else {
+                v
+            };
+            // A tiny negative input can round up to L; keep [0, L).
+            x[k] = if w >= l { 0.0 } else { w };
         }
     }
 }
@@ -82,5 +127,33 @@ mod tests {
         b.wrap(&mut x);
         assert_eq!(x, Vec3::new(9.5, 1.0, 0.0));
         assert!(PeriodicBox::cube(-1.0).is_err());
+    }
+
+    #[test]
+    fn shortcuts_agree_with_round_and_floor_far_out() {
+        let b = PeriodicBox::new(Vec3::new(10.0, 20.0, 5.0)).unwrap();
+        for &v in &[
+            -37.3, -12.1, -9.9, -5.2, -0.1, 0.0, 3.3, 5.2, 9.99, 10.0, 14.0, 26.5, 103.7,
+        ] {
+            let d = b.min_image(Vec3::new(v, v, v));
+            for k in 0..3 {
+                let l = b.lengths()[k];
+                let want = v - l * (v / l).round();
+                assert!(
+                    (d[k] - want).abs() < 1e-12 || (d[k].abs() - 0.5 * l).abs() < 1e-12,
+                    "min_image {v} axis {k}"
+                );
+            }
+            let mut x = Vec3::new(v, v, v);
+            b.wrap(&mut x);
+            for k in 0..3 {
+                let l = b.lengths()[k];
+                let want = v - l * (v / l).floor();
+                assert!(
+                    x[k] >= 0.0 && x[k] < l && ((x[k] - want).abs() < 1e-12 || want >= l),
+                    "wrap {v} axis {k}"
+                );
+            }
+        }
     }
 }

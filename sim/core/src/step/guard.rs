@@ -1,6 +1,7 @@
 //! Run-time guards: instability is detected, not silently integrated (ARCHITECTURE "Physics").
 //!
-//! Checks after every step: non-finite state, and overlap beyond a scene-set bound (δ/l_ref);
+//! Checks after every step: overlap beyond a scene-set bound (δ/l_ref); every 10 steps:
+//! non-finite state;
 //! every `energy_every` steps in a scene without body forces, growth of the total mechanical
 //! energy (kinetic + pair potential) above its running minimum by more than `energy_growth` times
 //! the kinetic energy at that minimum: such a scene can only lose energy (or keep it, when
@@ -28,7 +29,9 @@ impl Default for GuardConfig {
     fn default() -> Self {
         Self {
             max_overlap: 0.1,
-            finite_every: 1,
+            // NaN never turns finite again, so a check every 10 steps finds it at most 9 steps
+            // late at a tenth of the cost.
+            finite_every: 10,
             energy_growth: None,
             energy_every: 50,
         }

@@ -5,8 +5,9 @@ use crate::domain::PeriodicBox;
 use crate::state::Particles;
 use rayon::prelude::*;
 
-/// v += F/m Δt/2 and ω += τ/I Δt/2.
-pub(super) fn half_kick(p: &mut Particles, f: &Forces, dt: f64) {
+/// v += F/m Δt/2 and, when the laws exert torques, ω += τ/I Δt/2 (without torques ω is
+/// constant, so skipping it is exact).
+pub(super) fn half_kick(p: &mut Particles, f: &Forces, dt: f64, torques: bool) {
     let h = 0.5 * dt;
     p.vel
         .par_iter_mut()
@@ -16,6 +17,9 @@ pub(super) fn half_kick(p: &mut Particles, f: &Forces, dt: f64) {
         .for_each(|((v, f), im)| {
             *v += f * (im * h);
         });
+    if !torques {
+        return;
+    }
     p.omega
         .par_iter_mut()
         .zip(&f.torque)
@@ -39,7 +43,7 @@ pub(super) fn drift(p: &mut Particles, domain: &PeriodicBox, dt: f64) {
 }
 
 /// Replaces a predicted kick by the true one: v += (F_new − F_old)/m Δt/2 (and for ω).
-pub(super) fn correct_kick(p: &mut Particles, new: &Forces, old: &Forces, dt: f64) {
+pub(super) fn correct_kick(p: &mut Particles, new: &Forces, old: &Forces, dt: f64, torques: bool) {
     let h = 0.5 * dt;
     p.vel
         .par_iter_mut()
@@ -50,6 +54,9 @@ pub(super) fn correct_kick(p: &mut Particles, new: &Forces, old: &Forces, dt: f6
         .for_each(|(((v, f), f0), im)| {
             *v += (f - f0) * (im * h);
         });
+    if !torques {
+        return;
+    }
     p.omega
         .par_iter_mut()
         .zip(&new.torque)

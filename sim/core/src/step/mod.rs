@@ -179,15 +179,16 @@ impl Stepper {
     ) -> Result<StepReport, Instability> {
         self.ensure_primed(world);
         let dt = self.dt;
+        let torques = self.kernel.torques();
         let t0 = Instant::now();
-        integrate::half_kick(&mut world.particles, &self.forces, dt);
+        integrate::half_kick(&mut world.particles, &self.forces, dt, torques);
         let t1 = Instant::now();
         integrate::drift(&mut world.particles, &world.domain, dt);
         let predict = self.dashpot == DashpotVelocity::Predicted;
         if predict {
             self.old.force.clone_from(&self.forces.force);
             self.old.torque.clone_from(&self.forces.torque);
-            integrate::half_kick(&mut world.particles, &self.old, dt);
+            integrate::half_kick(&mut world.particles, &self.old, dt, torques);
         }
         let t2 = Instant::now();
         let want = sink.wants_contacts();
@@ -202,9 +203,9 @@ impl Stepper {
         self.add_body(&world.particles);
         let t3 = Instant::now();
         if predict {
-            integrate::correct_kick(&mut world.particles, &self.forces, &self.old, dt);
+            integrate::correct_kick(&mut world.particles, &self.forces, &self.old, dt, torques);
         } else {
-            integrate::half_kick(&mut world.particles, &self.forces, dt);
+            integrate::half_kick(&mut world.particles, &self.forces, dt, torques);
         }
         world.step += 1;
         world.time += dt;

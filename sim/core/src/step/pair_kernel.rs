@@ -93,6 +93,9 @@ pub trait PairKernel: Send + Sync {
     fn table(&self) -> Vec<Resolved>;
     /// Interaction reach beyond contact [m].
     fn reach(&self) -> f64;
+    /// Whether the composed laws exert torques (a tangential law is present); without them the
+    /// angular velocities never change and the integrator skips them.
+    fn torques(&self) -> bool;
     /// The neighbour list.
     fn list(&self) -> &VerletList;
     /// Contact history of every listed pair that has any (for checkpoints).
@@ -441,6 +444,10 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
 
     fn reach(&self) -> f64 {
         self.list.reach
+    }
+
+    fn torques(&self) -> bool {
+        T::ACTIVE
     }
 
     fn list(&self) -> &VerletList {

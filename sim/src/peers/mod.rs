@@ -1,0 +1,154 @@
+//! Peer codes that `grains bench` runs on the same initial state: the input each one needs, how
+//! it is started, and how its own timing is read back. One file per peer.
+
+pub mod lammps;
+pub mod liggghts;
+
+use grains_core::Particles;
+use std::fmt::Write as _;
+use std::path::Path;
+use std::process::Command;
+use std::time::Instant;
+
+/// The scene a peer must reproduce: frictionless LSD in a periodic cube.
+#[derive(Debug, Clone, Copy)]
+pub struct PeerScene {
+    /// Cube side [m].
+    pub box_l: f64,
+    /// Normal stiffness k_n [N/m].
+    pub k_n: f64,
+    /// Normal damping as LAMMPS' γ_n [1/s] (force m_eff γ_n v_n).
+    pub gamma_n: f64,
+    /// Time step [s].
+    pub dt: f64,
+    /// Neighbour skin [m].
+    pub skin: f64,
+    /// Steps to run.
+    pub steps: u64,
+}
+
+/// What a peer reported.
+#[derive(Debug, Clone)]
+pub struct PeerResult {
+    /// Peer name and how it ran (`lammps, 2 MPI ranks`).
+    pub label: String,
+    /// Loop time it reported [s].
+    pub loop_seconds: f64,
+    /// Its own timing breakdown, verbatim.
+    pub breakdown: String,
+    /// Granular temperature at the end (per mass, 3N degrees of freedom).
+    pub t_end: f64,
+}
+
+/// A LAMMPS-style data file (atom_style sphere / granular: id type diameter density x y z, then
+/// velocities) holding exactly `p`.
+pub fn data_file(p: &Particles, box_l: f64, title: &str) -> String {
+    let mut s = format!(
+        "{title}\n\n{} atoms\n1 atom types\n\n0 {box_l:?} xlo xhi\n0 {box_l:?} ylo yhi\n0 {box_l:?} zlo zhi\n\nAtoms\n\n",
+        p.len()
+    );
+    for k in 0..p.len() {
+        let d = 2.0 * p.radius[k];
+        let rho = p.mass[k] / (std::f64::consts::PI / 6.0 * d * d * d);
+        let x = p.pos[k];
+        let _ = writeln!(s, "{} 1 {d:?} {rho:?} {:?} {:?} {:?}", k + 1, x.x, x.y, x.z);
+    }
+    s.push_str("\nVelocities\n\n");
+    for k in 0..p.len() {
+        let v = p.vel[k];
+        let _ = writeln!(s, "{} {:?} {:?} {:?} 0 0 0", k + 1, v.x, v.y, v.z);
+    }
+    s
+}
+
+/// Runs `exe` with `args` in `dir` on `ranks` MPI ranks (1: no mpirun); returns its stdout and
+/// the wall time.
+pub fn run_peer(
+    dir: &Path,
+    exe: &str,
+    args: &[&str],
+    ranks: usize,
+) -> anyhow::Result<(String, f64)> {
+    let mut cmd = if ranks > 1 {
+        let mut c = Command::new("mpirun");
+        c.args([
+            "--allow-run-as-root",
+            "--oversubscribe",
+            "-np",
+            &ranks.to_string(),
+            exe,
+        ]);
+        c
+    } else {
+        Command::new(exe)
+    };
+    cmd.args(args)
+        .current_dir(dir)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("OMP_NUM_THREADS", "1");
+    let t0 = Instant::now();
+    let o = cmd.output().map_err(|e| {
+        anyhow::anyhow!(
+            "cannot start {exe}: {e} (install it with `apt-get install lammps liggghts`)"
+        )
+    })?;
+    let wall = t0.elapsed().as_secs_f64();
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    anyhow::ensure!(
+        o.status.success(),
+        "{exe} failed ({}): {}{}",
+        o.status,
+        out.lines().rev().take(15).collect::<Vec<_>>().join("\n"),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    Ok((out, wall))
+}
+
+/// The "Loop time of X on P procs for S steps" line and the timing table after it, as LAMMPS
+/// and LIGGGHTS print them; also the last thermo temperature (`c_t` column).
+pub fn parse_log(out: &str) -> anyhow::Result<(f64, String, f64)> {
+    let line = out
+        .lines()
+        .find(|l| l.starts_with("Loop time of"))
+        .ok_or_else(|| anyhow::anyhow!("no 'Loop time of' line in the peer's output"))?;
+    let secs: f64 = line
+        .split_whitespace()
+        .nth(3)
+        .and_then(|w| w.parse().ok())
+        .ok_or_else(|| anyhow::anyhow!("cannot read '{line}'"))?;
+    let mut table = String::new();
+    let mut on = false;
+    for l in out.lines() {
+        if l.starts_with("Section |") || l.starts_with("MPI task timing breakdown") {
+            on = true;
+        }
+        // LIGGGHTS prints its breakdown as "Pair  time (%) = t (p)" lines.
+        if !on && l.contains(" time (%) = ") {
+            table.push_str(l);
+            table.push('\n');
+            continue;
+        }
+        if on {
+            if l.trim().is_empty() && table.lines().count() > 3 {
+                break;
+            }
+            table.push_str(l);
+            table.push('\n');
+        }
+    }
+    // Thermo rows before the loop line: "step temp ..." numbers; the last row's second column.
+    let before = &out[..out.find("Loop time of").unwrap_or(out.len())];
+    let t_end = before
+        .lines()
+        .rev()
+        .find_map(|l| {
+            let w: Vec<f64> = l
+                .split_whitespace()
+                .filter_map(|x| x.parse().ok())
+                .collect();
+            (w.len() >= 2 && l.split_whitespace().count() == w.len()).then(|| w[1])
+        })
+        .unwrap_or(f64::NAN);
+    Ok((secs, format!("{line}\n{table}"), t_end))
+}
