@@ -1,0 +1,36 @@
+//! `grains bench` on a small lattice: grains alone always; beside LAMMPS when `lmp` is installed
+//! (then the physics check must pass and a `ratio:` line must be printed).
+
+use std::process::Command;
+
+#[test]
+fn bench_runs_and_compares_with_lammps_when_installed() {
+    let dir = std::env::temp_dir().join(format!("grains-bench-{}", std::process::id()));
+    let have_lmp = Command::new("lmp").arg("-h").output().is_ok();
+    let peer = if have_lmp { "lammps" } else { "none" };
+    let o = Command::new(env!("CARGO_BIN_EXE_grains"))
+        .args([
+            "bench",
+            "--peer",
+            peer,
+            "--n-side",
+            "12",
+            "--steps",
+            "200",
+            "--work-dir",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    println!("{out}");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("grains, 1 thread(s)") && out.contains("grains, 2 thread(s)"));
+    assert!(out.contains("physics agrees"));
+    if have_lmp {
+        assert!(out.contains("ratio: "));
+        assert!(out.contains("Loop time of"));
+    } else {
+        println!("lmp is not installed: grains measured alone");
+    }
+}
