@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 fn sibling(name: &str) -> PathBuf {
     Path::new(env!("CARGO_BIN_EXE_grains-analyze")).with_file_name(name)
@@ -93,15 +93,24 @@ fn files_of(dir: &Path) -> Vec<(String, Vec<u8>)> {
 fn killing_one_analyzer_leaves_the_run_and_the_others_alone() {
     let dir = tmp("kill");
     let run = "kill";
-    let mut a = analyze("cooling", run, &[]);
+    let mut a = analyze("cooling", run, &["--print"]);
     let b = analyze("clusters", run, &[]);
     let t0 = Instant::now();
-    // A longer run (12000 steps, a frame every 120) so the kill lands mid-run.
+    // A long run (60000 steps, a frame every 600); the kill comes once the cooling analyzer has
+    // printed its tenth frame, so it lands mid-run however fast the machine is.
     let scene = SCENE
-        .replace("steps = 3000", "steps = 12000")
-        .replace("every = 30", "every = 120");
+        .replace("steps = 3000", "steps = 60000")
+        .replace("every = 30", "every = 600");
     let mut sim = run_scene(&dir, run, 2, &scene);
-    std::thread::sleep(Duration::from_millis(1500));
+    let mut lines = std::io::BufRead::lines(std::io::BufReader::new(a.stdout.take().unwrap()));
+    let mut seen = 0;
+    while seen < 10 {
+        match lines.next() {
+            Some(Ok(l)) if l.contains("cooling:") => seen += 1,
+            Some(_) => {}
+            None => panic!("the cooling analyzer ended before its tenth frame"),
+        }
+    }
     assert!(
         sim.try_wait().unwrap().is_none(),
         "the run ended before the kill; lengthen it"
@@ -114,7 +123,7 @@ fn killing_one_analyzer_leaves_the_run_and_the_others_alone() {
     let (frames, skipped) = frames_and_skipped(&ob);
     println!("run finished in {wall:?}; clusters analysed {frames} frames, skipped {skipped}");
     assert!(o.status.success());
-    // 12000 steps / 120 + the frame at t = 0: every frame was analysed or reported as skipped.
+    // 60000 steps / 600 + the frame at t = 0: every frame was analysed or reported as skipped.
     assert_eq!(frames + skipped, 101);
     assert!(frames > 0);
     assert!(String::from_utf8_lossy(&ob.stdout).contains("status completed"));

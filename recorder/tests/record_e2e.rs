@@ -196,7 +196,7 @@ fn kill_9_then_recover() {
     let d = tmp("kill");
     let run = format!("reckill{}", std::process::id());
     let scene = SCENE
-        .replace("steps = 400", "steps = 200000")
+        .replace("steps = 400", "steps = 5000000")
         .replace("every = 20", "every = 10");
     let mut rec = record(&d, &run);
     let mut child = run_scene(&scene, &d, &run, 1);
