@@ -27,6 +27,14 @@ fn bench_runs_and_compares_with_lammps_when_installed() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.contains("grains, 1 thread(s)") && out.contains("grains, 2 thread(s)"));
     assert!(out.contains("physics agrees"));
+    // Memory of the step state per particle, excluding published frames (target <= 300 B).
+    let mem: f64 = out
+        .lines()
+        .find_map(|l| l.strip_prefix("grains memory: "))
+        .and_then(|l| l.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .expect("memory line");
+    assert!(mem <= 300.0, "{mem} bytes per particle");
     if have_lmp {
         assert!(out.contains("ratio: "));
         assert!(out.contains("Loop time of"));

@@ -32,6 +32,20 @@ pub struct Particles {
 }
 
 impl Particles {
+    /// Heap memory held by the particle arrays [bytes].
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.id.capacity() * size_of::<u64>()
+            + self.species.capacity() * size_of::<u32>()
+            + (self.pos.capacity() + self.vel.capacity() + self.omega.capacity())
+                * size_of::<Vec3>()
+            + (self.radius.capacity()
+                + self.mass.capacity()
+                + self.inv_mass.capacity()
+                + self.inv_inertia.capacity())
+                * size_of::<f64>()
+    }
+
     /// An empty set with room for `n` particles.
     pub fn with_capacity(n: usize) -> Self {
         Self {

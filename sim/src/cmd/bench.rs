@@ -95,6 +95,15 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
             share(tm.guard),
             tm.rebuilds
         );
+        if threads == a.threads_list[0] {
+            let (pb, sb) = (b.world.particles.heap_bytes(), b.stepper.heap_bytes());
+            println!(
+                "grains memory: {:.0} bytes per particle (particles {:.0}, forces, neighbour list and pair scratch {:.0})",
+                (pb + sb) as f64 / n as f64,
+                pb as f64 / n as f64,
+                sb as f64 / n as f64
+            );
+        }
         rows.push((format!("grains, {threads} thread(s)"), threads, secs, t));
     }
     let dir = a.work_dir.clone();

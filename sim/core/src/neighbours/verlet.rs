@@ -51,6 +51,18 @@ impl VerletList {
         self.pi.is_empty()
     }
 
+    /// Heap memory held by the list [bytes].
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        (self.pi.capacity()
+            + self.pj.capacity()
+            + self.row.capacity()
+            + self.rev.capacity()
+            + self.rev_start.capacity())
+            * size_of::<u32>()
+            + self.pos_at_build.capacity() * size_of::<Vec3>()
+    }
+
     /// True when some particle moved more than skin/2 since the last build (or never built).
     pub fn needs_rebuild(&self, pos: &[Vec3], domain: &PeriodicBox) -> bool {
         if self.pos_at_build.len() != pos.len() || self.builds == 0 {

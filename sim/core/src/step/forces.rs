@@ -42,3 +42,15 @@ impl Forces {
         }
     }
 }
+
+impl Forces {
+    /// Heap memory held by the force arrays [bytes].
+    pub fn heap_bytes(&self) -> usize {
+        let v = |x: &Vec<Vec3>| x.capacity() * std::mem::size_of::<Vec3>();
+        v(&self.force)
+            + v(&self.torque)
+            + self.by_kind.as_ref().map_or(0, |k| {
+                v(&k.contact) + v(&k.cohesion) + v(&k.friction) + v(&k.body)
+            })
+    }
+}

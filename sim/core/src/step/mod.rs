@@ -140,6 +140,15 @@ impl Stepper {
         self.primed = true;
     }
 
+    /// Heap memory of the step: forces (and the predicted-dashpot copy), neighbour list,
+    /// contact history and per-pair scratch [bytes]; the particles are counted separately.
+    pub fn heap_bytes(&self) -> usize {
+        self.forces.heap_bytes()
+            + self.old.heap_bytes()
+            + self.kernel.heap_bytes()
+            + self.events.capacity() * std::mem::size_of::<ContactEvent>()
+    }
+
     /// Stage timers accumulated so far.
     pub fn timers(&self) -> &StageTimers {
         &self.timers

@@ -91,6 +91,8 @@ pub trait PairKernel: Send + Sync {
     fn energy(&self, p: &Particles, domain: &PeriodicBox) -> PairEnergy;
     /// Resolved parameters of every composed law.
     fn table(&self) -> Vec<Resolved>;
+    /// Heap memory of the list, the contact history and the per-pair scratch [bytes].
+    fn heap_bytes(&self) -> usize;
     /// Interaction reach beyond contact [m].
     fn reach(&self) -> f64;
     /// Whether the composed laws exert torques (a tangential law is present); without them the
@@ -444,6 +446,15 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
 
     fn reach(&self) -> f64 {
         self.list.reach
+    }
+
+    fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.list.heap_bytes()
+            + self.hist.capacity() * size_of::<T::History>()
+            + (self.touching.capacity() + self.now.capacity()) * size_of::<bool>()
+            + self.out.capacity() * size_of::<(Vec3, T::Torque)>()
+            + self.kinds.capacity() * size_of::<[Vec3; 3]>()
     }
 
     fn torques(&self) -> bool {
