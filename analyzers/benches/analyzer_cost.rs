@@ -31,17 +31,7 @@ fn bench(c: &mut Criterion) {
         dt_limited_by: b.timestep.limited_by.into(),
         steps: 500,
         output_every: 500,
-        params: b
-            .table
-            .rows
-            .iter()
-            .map(|r| Param {
-                name: r.name.clone(),
-                value: r.value,
-                unit: r.unit.into(),
-                note: r.note.into(),
-            })
-            .collect(),
+        params: b.table.rows.iter().map(Param::from).collect(),
         warnings: vec![],
     };
     let info = RunInfo::new(start).unwrap();

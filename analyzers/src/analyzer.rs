@@ -82,6 +82,11 @@ impl RunInfo {
             .map(|p| p.value)
     }
 
+    /// Particle diameter D [m]: the `D` row of cooling scenes, else l_ref, else 1.
+    pub fn diameter(&self) -> f64 {
+        self.param("D").or(self.param("l_ref")).unwrap_or(1.0)
+    }
+
     /// A parameter the analyzer cannot do without.
     pub fn require(&self, analyzer: &'static str, name: &str) -> Result<f64, AnalyzerError> {
         self.param(name).ok_or_else(|| AnalyzerError::MissingParam {

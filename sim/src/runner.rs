@@ -62,16 +62,7 @@ pub struct RunOptions {
 }
 
 fn params(b: &Built) -> Vec<Param> {
-    b.table
-        .rows
-        .iter()
-        .map(|r| Param {
-            name: r.name.clone(),
-            value: r.value,
-            unit: r.unit.into(),
-            note: r.note.into(),
-        })
-        .collect()
+    b.table.rows.iter().map(Param::from).collect()
 }
 
 fn checkpoint_of(b: &Built, o: &RunOptions) -> Checkpoint {

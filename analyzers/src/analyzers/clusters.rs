@@ -208,7 +208,7 @@ impl Analyzer for Clusters {
     }
 
     fn start(&mut self, run: &RunInfo) -> Result<(), AnalyzerError> {
-        let d = run.param("D").or(run.param("l_ref")).unwrap_or(1.0);
+        let d = run.diameter();
         self.tol = match self.tol_d {
             Some(t) => t * d,
             None => run.param("d0").unwrap_or(0.0),

@@ -18,17 +18,9 @@ use crate::analyzer::{Analyzer, AnalyzerError, FrameCtx, Needs, Output, RunInfo}
 use crate::table::Table;
 use grains_core::theory::cooling::{CoolingTheory, Law};
 use grains_core::theory::enskog;
-use grains_core::Vec3;
 use grains_stream::header::Header;
 use grains_stream::schema::contacts::Event;
 use std::collections::{BTreeMap, HashMap};
-
-/// Granular temperature of equal-mass particles, mean velocity removed (ch3 §4 item 1).
-pub fn temperature(vel: &[Vec3]) -> f64 {
-    let n = vel.len().max(1) as f64;
-    let u = vel.iter().fold(Vec3::zeros(), |a, v| a + v) / n;
-    vel.iter().map(|v| (v - u).norm_squared()).sum::<f64>() / (3.0 * n)
-}
 
 /// The cooling analyzer.
 pub struct Cooling {
@@ -178,7 +170,7 @@ impl Analyzer for Cooling {
     fn compute(&mut self, ctx: &FrameCtx<'_>) -> Result<Vec<Output>, AnalyzerError> {
         let sc = self.scales;
         let t = ctx.header.time;
-        let temp = temperature(&ctx.frame.vel);
+        let temp = ctx.frame.temperature();
         let s = t / sc.tau;
         let [all, new, stuck] = self.collisions_until(ctx.header.step);
         let c_all = 2.0 * all as f64 / sc.n;

@@ -12,11 +12,11 @@
 //! `pairs/pdf` (one row per z bin).
 
 use crate::analyzer::{Analyzer, AnalyzerError, FrameCtx, Output, RunInfo};
-use crate::analyzers::cooling::temperature;
 use crate::table::Table;
 use grains_core::domain::PeriodicBox;
 use grains_core::neighbours::fold_pairs_within;
 use grains_core::rng::Rng;
+use grains_core::state::equal_mass_temperature;
 use grains_core::Vec3;
 use std::f64::consts::PI;
 
@@ -74,7 +74,7 @@ pub fn shells(pos: &[Vec3], vel: &[Vec3], domain: &PeriodicBox, r_max: f64, dr: 
         ),
     );
     let n = pos.len() as f64;
-    let t = temperature(vel);
+    let t = equal_mass_temperature(vel);
     let edges: Vec<f64> = (0..=nb).map(|k| k as f64 * dr).collect();
     let mut g = vec![0.0; nb];
     let mut s_par = vec![f64::NAN; nb];
@@ -108,7 +108,7 @@ pub fn z_pdf(
     bins: usize,
 ) -> (Vec<f64>, Vec<f64>, u64) {
     let n = pos.len();
-    let t = temperature(vel);
+    let t = equal_mass_temperature(vel);
     let scale = 1.0 / (2.0 * t).sqrt();
     let mut h = vec![0u64; bins];
     let dz = 2.0 * z_max / bins as f64;
@@ -193,7 +193,7 @@ impl Analyzer for Pairs {
     }
 
     fn start(&mut self, run: &RunInfo) -> Result<(), AnalyzerError> {
-        let d = run.param("D").or(run.param("l_ref")).unwrap_or(1.0);
+        let d = run.diameter();
         let l = run.domain.lengths();
         let half = 0.5 * l.x.min(l.y).min(l.z);
         self.dr = self.dr_d * d;

@@ -31,6 +31,14 @@ pub struct Particles {
     pub inv_inertia: Vec<f64>,
 }
 
+/// Granular temperature of equal-mass particles, Σ|v − ū|²/(3N) [m²/s²] (ch3 §4 item 1): what a
+/// consumer of frames computes when it has velocities but no masses.
+pub fn equal_mass_temperature(vel: &[Vec3]) -> f64 {
+    let n = vel.len().max(1) as f64;
+    let u = vel.iter().fold(Vec3::zeros(), |a, v| a + v) / n;
+    vel.iter().map(|v| (v - u).norm_squared()).sum::<f64>() / (3.0 * n)
+}
+
 impl Particles {
     /// Heap memory held by the particle arrays [bytes].
     pub fn heap_bytes(&self) -> usize {

@@ -111,11 +111,12 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
     let want = |p: Peer| a.peer == p || a.peer == Peer::Both;
     for &ranks in &a.threads_list {
         if want(Peer::Lammps) {
-            let r = lammps::run(&dir.join(format!("lammps-{ranks}")), &s, &state, ranks)?;
+            let r = lammps::CODE.run(&dir.join(format!("lammps-{ranks}")), &s, &state, ranks)?;
             peers.push((r, ranks));
         }
         if want(Peer::Liggghts) {
-            let r = liggghts::run(&dir.join(format!("liggghts-{ranks}")), &s, &state, ranks)?;
+            let r =
+                liggghts::CODE.run(&dir.join(format!("liggghts-{ranks}")), &s, &state, ranks)?;
             peers.push((r, ranks));
         }
     }

@@ -29,6 +29,12 @@ struct Point {
     knob: String,
     value: f64,
     error: f64,
+    cost: Cost,
+}
+
+/// What a point costs per unit simulated time.
+#[derive(Debug, Clone, Copy)]
+struct Cost {
     steps_per_time: f64,
     wall_per_time: f64,
 }
@@ -46,12 +52,18 @@ fn bond_for(eps: f64, frac: f64, ha0: f64, d0_ratio: f64) -> f64 {
     frac * lsd_exact::pi_crit(eps) * (1.0 + ha0 * 0.99) / (ha0 * d0_ratio)
 }
 
+/// Runs one collision and measures its cost in this process.
 fn timed(
     spec: &CollisionSpec,
-) -> anyhow::Result<(grains_core::collision::driver::CollisionReport, f64)> {
+) -> anyhow::Result<(grains_core::collision::driver::CollisionReport, Cost)> {
     let t0 = Instant::now();
     let r = collide(spec).map_err(|e| anyhow::anyhow!(e))?;
-    Ok((r, t0.elapsed().as_secs_f64()))
+    let wall = t0.elapsed().as_secs_f64();
+    let cost = Cost {
+        steps_per_time: 1.0 / r.dt,
+        wall_per_time: wall / (r.steps as f64 * r.dt),
+    };
+    Ok((r, cost))
 }
 
 fn collision_points() -> anyhow::Result<Vec<Point>> {
@@ -67,16 +79,14 @@ fn collision_points() -> anyhow::Result<Vec<Point>> {
             steps_per_contact: spc,
             ..base(eps)
         };
-        let (r, wall) = timed(&spec)?;
+        let (r, cost) = timed(&spec)?;
         let e = r.eps_c.context("the contact did not end")?;
-        let sim = r.steps as f64 * r.dt;
         out.push(Point {
             sweep: "steps_per_contact",
             knob: "steps per contact".into(),
             value: spc,
             error: (e / r.exact.eps_c - 1.0).abs(),
-            steps_per_time: 1.0 / r.dt,
-            wall_per_time: wall / sim,
+            cost,
         });
     }
     // 2. Stiffness at fixed physical cohesion (A, d0, v): Π ∝ 1/k from 0.5 Π_crit at the softest;
@@ -101,16 +111,14 @@ fn collision_points() -> anyhow::Result<Vec<Point>> {
             d0_ratio,
             ..base(eps)
         };
-        let (r, wall) = timed(&spec)?;
+        let (r, cost) = timed(&spec)?;
         let e = r.eps_c.context("the contact did not end")?;
-        let sim = r.steps as f64 * r.dt;
         out.push(Point {
             sweep: "stiffness",
             knob: "k* (at v_c)".into(),
             value: r.exact.k_star,
             error: (e / truth - 1.0).abs(),
-            steps_per_time: 1.0 / r.dt,
-            wall_per_time: wall / sim,
+            cost,
         });
     }
     // 3. Stiffness with the cohesion rescaled so Π is held (ch2 §8 method 3): Ha0 fixed, d0 and
@@ -122,16 +130,14 @@ fn collision_points() -> anyhow::Result<Vec<Point>> {
             d0_ratio: d0r,
             ..base(eps)
         };
-        let (r, wall) = timed(&spec)?;
+        let (r, cost) = timed(&spec)?;
         let e = r.eps_c.context("the contact did not end")?;
-        let sim = r.steps as f64 * r.dt;
         out.push(Point {
             sweep: "stiffness_pi_held",
             knob: "k* (at v_c), Π = 0.5 Π_crit held".into(),
             value: r.exact.k_star,
             error: (e / r.exact.eps_c - 1.0).abs(),
-            steps_per_time: 1.0 / r.dt,
-            wall_per_time: wall / sim,
+            cost,
         });
     }
     // 4. Steps per well crossing for a fast, weakly cohesive impact (the well limits Δt):
@@ -145,15 +151,13 @@ fn collision_points() -> anyhow::Result<Vec<Point>> {
             max_contacts: 20,
             ..base(eps)
         };
-        let (r, wall) = timed(&spec)?;
-        let sim = r.steps as f64 * r.dt;
+        let (r, cost) = timed(&spec)?;
         out.push(Point {
             sweep: "steps_per_well",
             knob: "steps per well crossing".into(),
             value: spw,
             error: (r.eps_eff / r.exact.eps_eff - 1.0).abs(),
-            steps_per_time: 1.0 / r.dt,
-            wall_per_time: wall / sim,
+            cost,
         });
     }
     Ok(out)
@@ -169,7 +173,7 @@ const COOLING: &str = "name = \"study-cooling\"\nkind = \"cooling\"\nseed = 7\n[
 [time]\nduration = 2.5\nsteps_per_contact = SPC\nsteps_per_well = 10.0\n";
 
 /// T(t) and ⟨Z⟩(t) at 50 sample times of a cooling run, with its cost.
-fn cooling_run(k: f64, spc: f64) -> anyhow::Result<(Vec<f64>, Vec<f64>, f64, f64)> {
+fn cooling_run(k: f64, spc: f64) -> anyhow::Result<(Vec<f64>, Vec<f64>, Cost)> {
     let text = COOLING
         .replace("STIFF", &format!("{k:e}"))
         .replace("SPC", &format!("{spc:?}"));
@@ -192,17 +196,16 @@ fn cooling_run(k: f64, spc: f64) -> anyhow::Result<(Vec<f64>, Vec<f64>, f64, f64
             z.push(2.0 * r.pairs.contacts as f64 / n);
         }
     }
-    Ok((
-        temp,
-        z,
-        1.0 / dt,
-        wall.elapsed().as_secs_f64() / b.world.time,
-    ))
+    let cost = Cost {
+        steps_per_time: 1.0 / dt,
+        wall_per_time: wall.elapsed().as_secs_f64() / b.world.time,
+    };
+    Ok((temp, z, cost))
 }
 
 fn cooling_points() -> anyhow::Result<Vec<Point>> {
     // Reference: the stiffest, finest run of the same seed.
-    let (t_ref, z_ref, _, _) = cooling_run(1e6, 100.0)?;
+    let (t_ref, z_ref, _) = cooling_run(1e6, 100.0)?;
     let err = |t: &[f64], z: &[f64]| {
         let m = t.len().min(t_ref.len());
         let et = (0..m).map(|i| (t[i] / t_ref[i] - 1.0).powi(2)).sum::<f64>() / m as f64;
@@ -211,7 +214,7 @@ fn cooling_points() -> anyhow::Result<Vec<Point>> {
     };
     let mut out = Vec::new();
     let mut add = |sweep, knob: &str, value, k, spc| -> anyhow::Result<()> {
-        let (t, z, steps, wall) = cooling_run(k, spc)?;
+        let (t, z, cost) = cooling_run(k, spc)?;
         let (et, ez) = err(&t, &z);
         println!("  cooling {knob} = {value}: rms T error {et:.3e}, rms <Z> error {ez:.3e}");
         out.push(Point {
@@ -219,8 +222,7 @@ fn cooling_points() -> anyhow::Result<Vec<Point>> {
             knob: knob.into(),
             value,
             error: et,
-            steps_per_time: steps,
-            wall_per_time: wall,
+            cost,
         });
         Ok(())
     };
@@ -244,8 +246,9 @@ fn pareto(points: &[Point]) -> Vec<usize> {
     let mut idx: Vec<usize> = (0..points.len()).collect();
     idx.sort_by(|&a, &b| {
         points[a]
+            .cost
             .steps_per_time
-            .total_cmp(&points[b].steps_per_time)
+            .total_cmp(&points[b].cost.steps_per_time)
     });
     let mut best = f64::INFINITY;
     let mut front = Vec::new();
@@ -274,8 +277,8 @@ fn write_tables(dir: &Path, case: &str, p: &[Point], front: &[usize]) -> anyhow:
             q.knob,
             q.value,
             q.error,
-            q.steps_per_time,
-            q.wall_per_time,
+            q.cost.steps_per_time,
+            q.cost.wall_per_time,
             front.contains(&i) as u8
         )?;
     }
@@ -294,11 +297,11 @@ fn write_tables(dir: &Path, case: &str, p: &[Point], front: &[usize]) -> anyhow:
         f64c("error", p.iter().map(|q| q.error).collect()),
         f64c(
             "steps_per_time",
-            p.iter().map(|q| q.steps_per_time).collect(),
+            p.iter().map(|q| q.cost.steps_per_time).collect(),
         ),
         f64c(
             "wall_s_per_time",
-            p.iter().map(|q| q.wall_per_time).collect(),
+            p.iter().map(|q| q.cost.wall_per_time).collect(),
         ),
         f64c(
             "pareto",
@@ -338,9 +341,9 @@ pub fn exec(a: StudyArgs) -> anyhow::Result<ExitCode> {
             q.sweep,
             q.value,
             q.error,
-            q.steps_per_time,
-            q.wall_per_time,
-            q.error * q.steps_per_time,
+            q.cost.steps_per_time,
+            q.cost.wall_per_time,
+            q.error * q.cost.steps_per_time,
             if front.contains(&i) { "*" } else { "" }
         );
     }
@@ -348,7 +351,7 @@ pub fn exec(a: StudyArgs) -> anyhow::Result<ExitCode> {
     let mut c: Vec<f64> = points
         .iter()
         .filter(|q| q.sweep == "stiffness")
-        .map(|q| q.error * q.steps_per_time)
+        .map(|q| q.error * q.cost.steps_per_time)
         .collect();
     c.sort_by(f64::total_cmp);
     let law = c.get(c.len() / 2).copied().unwrap_or(f64::NAN);
@@ -358,13 +361,13 @@ pub fn exec(a: StudyArgs) -> anyhow::Result<ExitCode> {
     let limited: Vec<&&Point> = stiff
         .iter()
         .enumerate()
-        .filter(|(k, q)| *k > 0 && q.steps_per_time > 2.0 * stiff[k - 1].steps_per_time)
+        .filter(|(k, q)| *k > 0 && q.cost.steps_per_time > 2.0 * stiff[k - 1].cost.steps_per_time)
         .map(|(_, q)| q)
         .collect();
     if limited.len() >= 2 {
         let xy: Vec<(f64, f64)> = limited
             .iter()
-            .map(|q| (q.steps_per_time.ln(), q.error.ln()))
+            .map(|q| (q.cost.steps_per_time.ln(), q.error.ln()))
             .collect();
         let n = xy.len() as f64;
         let (mx, my) = (
@@ -394,7 +397,7 @@ pub fn exec(a: StudyArgs) -> anyhow::Result<ExitCode> {
             points: points
                 .iter()
                 .filter(|q| q.sweep == *s)
-                .map(|q| (q.steps_per_time, q.error))
+                .map(|q| (q.cost.steps_per_time, q.error))
                 .collect(),
             mark: Mark::Points,
             colour: k + 1,
@@ -402,7 +405,7 @@ pub fn exec(a: StudyArgs) -> anyhow::Result<ExitCode> {
         .collect();
     let mut fp: Vec<(f64, f64)> = front
         .iter()
-        .map(|&i| (points[i].steps_per_time, points[i].error))
+        .map(|&i| (points[i].cost.steps_per_time, points[i].error))
         .collect();
     fp.sort_by(|a, b| a.0.total_cmp(&b.0));
     series.push(Series {
@@ -412,7 +415,7 @@ pub fn exec(a: StudyArgs) -> anyhow::Result<ExitCode> {
         colour: 0,
     });
     if law.is_finite() {
-        let xs: Vec<f64> = points.iter().map(|q| q.steps_per_time).collect();
+        let xs: Vec<f64> = points.iter().map(|q| q.cost.steps_per_time).collect();
         let (lo, hi) = xs
             .iter()
             .fold((f64::INFINITY, 0.0f64), |a, &x| (a.0.min(x), a.1.max(x)));

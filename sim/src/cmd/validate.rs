@@ -42,7 +42,6 @@ pub fn read_columns(path: &Path) -> anyhow::Result<HashMap<String, Vec<f64>>> {
             };
             cols.entry(field.name().clone()).or_default().extend(v);
         }
-        let _ = b.num_rows();
     }
     Ok(cols)
 }

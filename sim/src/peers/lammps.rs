@@ -2,9 +2,7 @@
 //! `fix nve/sphere`, the same box, particles, k_n, γ_n, Δt and skin, from a data file holding
 //! grains' initial state.
 
-use super::{data_file, parse_log, run_peer, PeerResult, PeerScene};
-use grains_core::Particles;
-use std::path::Path;
+use super::{PeerCode, PeerScene};
 
 /// The input script.
 pub fn input(s: &PeerScene) -> String {
@@ -26,25 +24,10 @@ pub fn input(s: &PeerScene) -> String {
     )
 }
 
-/// Writes the inputs into `dir` and runs `lmp` on `ranks` MPI ranks.
-pub fn run(dir: &Path, s: &PeerScene, p: &Particles, ranks: usize) -> anyhow::Result<PeerResult> {
-    std::fs::create_dir_all(dir)?;
-    std::fs::write(
-        dir.join("grains.data"),
-        data_file(p, s.box_l, "grains bench state"),
-    )?;
-    std::fs::write(dir.join("in.grains"), input(s))?;
-    let (out, _) = run_peer(
-        dir,
-        "lmp",
-        &["-in", "in.grains", "-log", "log.lammps"],
-        ranks,
-    )?;
-    let (loop_seconds, breakdown, t_end) = parse_log(&out)?;
-    Ok(PeerResult {
-        label: format!("lammps gran/hooke, {ranks} MPI rank(s)"),
-        loop_seconds,
-        breakdown,
-        t_end,
-    })
-}
+/// How `grains bench` runs it.
+pub const CODE: PeerCode = PeerCode {
+    exe: "lmp",
+    log: "log.lammps",
+    label: "lammps gran/hooke",
+    input,
+};

@@ -3,9 +3,7 @@
 //! The Debian build still asks for a friction coefficient with `no_history` (it builds the
 //! history model), so μ = 0 is given: the tangential force is capped at zero.
 
-use super::{data_file, parse_log, run_peer, PeerResult, PeerScene};
-use grains_core::Particles;
-use std::path::Path;
+use super::{PeerCode, PeerScene};
 
 /// The input script.
 pub fn input(s: &PeerScene) -> String {
@@ -33,25 +31,10 @@ pub fn input(s: &PeerScene) -> String {
     )
 }
 
-/// Writes the inputs into `dir` and runs `liggghts` on `ranks` MPI ranks.
-pub fn run(dir: &Path, s: &PeerScene, p: &Particles, ranks: usize) -> anyhow::Result<PeerResult> {
-    std::fs::create_dir_all(dir)?;
-    std::fs::write(
-        dir.join("grains.data"),
-        data_file(p, s.box_l, "grains bench state"),
-    )?;
-    std::fs::write(dir.join("in.grains"), input(s))?;
-    let (out, _) = run_peer(
-        dir,
-        "liggghts",
-        &["-in", "in.grains", "-log", "log.liggghts"],
-        ranks,
-    )?;
-    let (loop_seconds, breakdown, t_end) = parse_log(&out)?;
-    Ok(PeerResult {
-        label: format!("liggghts hooke/stiffness, {ranks} MPI rank(s)"),
-        loop_seconds,
-        breakdown,
-        t_end,
-    })
-}
+/// How `grains bench` runs it.
+pub const CODE: PeerCode = PeerCode {
+    exe: "liggghts",
+    log: "log.liggghts",
+    label: "liggghts hooke/stiffness",
+    input,
+};

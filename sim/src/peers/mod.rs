@@ -40,6 +40,50 @@ pub struct PeerResult {
     pub t_end: f64,
 }
 
+/// A peer code: its executable, log file, label and input script.
+pub struct PeerCode {
+    /// Executable (`lmp`, `liggghts`).
+    pub exe: &'static str,
+    /// Log file it writes.
+    pub log: &'static str,
+    /// Name and model in the tables.
+    pub label: &'static str,
+    /// The input script for a scene.
+    pub input: fn(&PeerScene) -> String,
+}
+
+impl PeerCode {
+    /// Writes the data file of `p` and the input script into `dir` and runs the code on `ranks`
+    /// MPI ranks.
+    pub fn run(
+        &self,
+        dir: &Path,
+        s: &PeerScene,
+        p: &Particles,
+        ranks: usize,
+    ) -> anyhow::Result<PeerResult> {
+        std::fs::create_dir_all(dir)?;
+        std::fs::write(
+            dir.join("grains.data"),
+            data_file(p, s.box_l, "grains bench state"),
+        )?;
+        std::fs::write(dir.join("in.grains"), (self.input)(s))?;
+        let (out, _) = run_peer(
+            dir,
+            self.exe,
+            &["-in", "in.grains", "-log", self.log],
+            ranks,
+        )?;
+        let (loop_seconds, breakdown, t_end) = parse_log(&out)?;
+        Ok(PeerResult {
+            label: format!("{}, {ranks} MPI rank(s)", self.label),
+            loop_seconds,
+            breakdown,
+            t_end,
+        })
+    }
+}
+
 /// A LAMMPS-style data file (atom_style sphere / granular: id type diameter density x y z, then
 /// velocities) holding exactly `p`.
 pub fn data_file(p: &Particles, box_l: f64, title: &str) -> String {

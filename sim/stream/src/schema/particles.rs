@@ -100,8 +100,6 @@ pub fn decode(b: &RecordBatch) -> Result<Frame, SchemaError> {
 impl Frame {
     /// Granular temperature of the frame, Σ|v − ū|²/(3N) (equal masses), for quick checks.
     pub fn temperature(&self) -> f64 {
-        let n = self.vel.len().max(1) as f64;
-        let u = self.vel.iter().fold(Vec3::zeros(), |a, v| a + v) / n;
-        self.vel.iter().map(|v| (v - u).norm_squared()).sum::<f64>() / (3.0 * n)
+        grains_core::state::equal_mass_temperature(&self.vel)
     }
 }

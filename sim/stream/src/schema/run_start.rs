@@ -22,6 +22,17 @@ pub struct Param {
     pub note: String,
 }
 
+impl From<&grains_core::effects::Resolved> for Param {
+    fn from(r: &grains_core::effects::Resolved) -> Self {
+        Self {
+            name: r.name.clone(),
+            value: r.value,
+            unit: r.unit.into(),
+            note: r.note.into(),
+        }
+    }
+}
+
 /// The run description.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunStart {
