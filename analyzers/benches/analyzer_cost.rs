@@ -46,6 +46,7 @@ fn bench(c: &mut Criterion) {
     });
     let p = &b.world.particles;
     let frame = Frame {
+        stress: None,
         id: p.id.clone(),
         species: p.species.clone(),
         radius: p.radius.clone(),

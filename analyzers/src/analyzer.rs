@@ -53,7 +53,8 @@ pub enum AnalyzerError {
     Arrow(#[from] arrow::error::ArrowError),
 }
 
-/// The run an analyzer works on: its `run/start` and the periodic box.
+/// The run an analyzer works on: its `run/start` and the periodic box (sheared when the run
+/// resolved a `gamma_dot`; [`FrameCtx::domain`] gives its images at a frame's time).
 #[derive(Debug, Clone)]
 pub struct RunInfo {
     /// The run description.
@@ -65,11 +66,17 @@ pub struct RunInfo {
 impl RunInfo {
     /// From a decoded `run/start`.
     pub fn new(start: RunStart) -> Result<Self, AnalyzerError> {
-        let domain =
-            PeriodicBox::new(Vec3::from(start.box_l)).map_err(|e| AnalyzerError::Frame {
+        let rate = start
+            .params
+            .iter()
+            .find(|p| p.name == "gamma_dot")
+            .map_or(0.0, |p| p.value);
+        let domain = PeriodicBox::sheared(Vec3::from(start.box_l), rate).map_err(|e| {
+            AnalyzerError::Frame {
                 analyzer: "harness",
                 message: format!("run/start box: {e}"),
-            })?;
+            }
+        })?;
         Ok(Self { start, domain })
     }
 
@@ -121,6 +128,15 @@ pub struct Output {
     pub name: String,
     /// Rows, with `source_seq` and `source_step` first.
     pub batch: RecordBatch,
+}
+
+impl FrameCtx<'_> {
+    /// The box at the frame's time (Lees-Edwards images where the step had them, ch4 §1.5).
+    pub fn domain(&self) -> PeriodicBox {
+        let mut d = self.run.domain;
+        d.set_time(self.header.time);
+        d
+    }
 }
 
 /// An analysis that runs over a stream of frames.

@@ -2,7 +2,10 @@
 //! analyzer is its file in `analyzers/` plus its line here.
 
 use crate::analyzer::{Analyzer, AnalyzerError};
-use crate::analyzers::{clusters::Clusters, cooling::Cooling, pairs::Pairs};
+use crate::analyzers::{
+    anisotropy::Anisotropy, clusters::Clusters, cooling::Cooling, pairs::Pairs, stress::Stress,
+    temperature::Temperature,
+};
 
 /// Options shared by the analyzers (each reads the ones it uses).
 #[derive(Debug, Clone, clap::Args)]
@@ -24,6 +27,14 @@ pub struct Options {
     /// contact times before is a re-collision, not counted in `collisions_new`.
     #[arg(long, default_value_t = 50.0)]
     pub recontact_window: f64,
+    /// temperature: frames in the steady-state window (a window whose drift is within twice
+    /// its standard error marks the flow steady; averages start there), >= 4.
+    #[arg(long, default_value_t = 20)]
+    pub steady_window: usize,
+    /// anisotropy: also histogram the contact directions on the octahedron subdivided this
+    /// many times (8·4^level bins, 0..=5).
+    #[arg(long)]
+    pub octahedron_level: Option<u32>,
 }
 
 impl Default for Options {
@@ -34,6 +45,8 @@ impl Default for Options {
             pair_samples: 200_000,
             contact_tol: None,
             recontact_window: 50.0,
+            steady_window: 20,
+            octahedron_level: None,
         }
     }
 }
@@ -66,6 +79,27 @@ pub const ANALYZERS: &[Entry] = &[
         name: "pairs",
         summary: "g(r), <w_par^2|r>/2T, <w_perp^2|r>/4T, pdf of v_n/sqrt(2T) (ch3 §4, ch7 §C)",
         build: |o| Ok(Box::new(Pairs::new(o.r_max, o.dr, o.pair_samples)?)),
+    },
+    Entry {
+        name: "stress",
+        summary: "stress split by kind, P, tau, mu, I, sigma*, energy budget of shear (ch4 §2.1)",
+        build: |_| Ok(Box::new(Stress::new())),
+    },
+    Entry {
+        name: "temperature",
+        summary: "peculiar T, T_ab, T/(gamma_dot D)^2, Ha_T, steady-state detection (ch4 §2.3)",
+        build: |o| Ok(Box::new(Temperature::new(o.steady_window)?)),
+    },
+    Entry {
+        name: "anisotropy",
+        summary:
+            "contact fabric, deviator, u21/u00 = -sqrt(15) F_xy, <Z>, angular histogram (ch4 §2.7)",
+        build: |o| {
+            Ok(Box::new(Anisotropy::new(
+                o.contact_tol,
+                o.octahedron_level,
+            )?))
+        },
     },
 ];
 

@@ -7,6 +7,7 @@ use grains_core::scene::Built;
 use grains_core::step::{ContactEvent, StepSink};
 use grains_stream::bus::Outlet;
 use grains_stream::schema::checkpoint::Checkpoint;
+use grains_stream::schema::frame_stress::{FrameEnergy, FrameStress};
 use grains_stream::schema::run_end::{RunEnd, Status};
 use grains_stream::schema::run_start::{Param, RunStart};
 use grains_stream::schema::{checkpoint, contacts, log, particles, run_end, run_start};
@@ -116,12 +117,23 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
     }
     b.stepper.ensure_primed(&b.world);
     let e0 = b.stepper.energy(&b.world);
+    // Tangential spring energy at the start: frictional dissipation is the tangential work
+    // minus what the springs hold now beyond it.
+    let tangential0 = b
+        .stepper
+        .kernel()
+        .energy(&b.world.particles, &b.world.domain)
+        .tangential;
     let t0 = b.world.particles.temperature();
     out.send(
         streams::PARTICLES,
         step0,
         time0,
-        &particles::encode(&b.world.particles, None)?,
+        &particles::encode_with(
+            &b.world.particles,
+            None,
+            frame_stress(b, tangential0).as_ref(),
+        )?,
     )?;
 
     let mut sink = Events {
@@ -159,7 +171,7 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
             Ok(r) => {
                 if k % o.every == 0 || k == o.steps {
                     let (w, step, time) = (&b.world, b.world.step, b.world.time);
-                    if let Err(e) = publish_frame(out, b, &mut sink, step, time) {
+                    if let Err(e) = publish_frame(out, b, &mut sink, step, time, tangential0) {
                         status = Status::Failed;
                         message = format!("publishing failed at step {step}: {e:#}");
                         break;
@@ -291,12 +303,42 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
     Ok(status)
 }
 
+/// The step's stress and energies of the current state (None unless the scene asked).
+fn frame_stress(b: &Built, tangential0: f64) -> Option<FrameStress> {
+    let stress = b.stepper.stress(&b.world)?;
+    let c = b.stepper.counters()?;
+    let w = &b.world;
+    let p = &w.particles;
+    let e = b.stepper.kernel().energy(p, &w.domain);
+    let kinetic_peculiar = p
+        .pos
+        .iter()
+        .zip(&p.vel)
+        .zip(&p.mass)
+        .map(|((x, v), m)| 0.5 * m * w.domain.peculiar(x, v).norm_squared())
+        .sum::<f64>()
+        + p.kinetic_rotational();
+    Some(FrameStress {
+        stress,
+        energy: FrameEnergy {
+            kinetic_peculiar,
+            elastic: e.elastic,
+            cohesive: e.cohesive,
+            tangential: e.tangential,
+            shear_work: c.shear_work,
+            dashpot: c.dashpot,
+            friction: -c.tangential_work - (e.tangential - tangential0),
+        },
+    })
+}
+
 fn publish_frame(
     out: &mut Outlet<'_>,
     b: &Built,
     sink: &mut Events,
     step: u64,
     time: f64,
+    tangential0: f64,
 ) -> anyhow::Result<()> {
     out.send(
         streams::CONTACTS,
@@ -309,7 +351,11 @@ fn publish_frame(
         streams::PARTICLES,
         step,
         time,
-        &particles::encode(&b.world.particles, b.stepper.forces().by_kind.as_ref())?,
+        &particles::encode_with(
+            &b.world.particles,
+            b.stepper.forces().by_kind.as_ref(),
+            frame_stress(b, tangential0).as_ref(),
+        )?,
     )?;
     Ok(())
 }

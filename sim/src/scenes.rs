@@ -4,6 +4,19 @@
 /// (name, TOML text) of every embedded scene.
 pub const SCENES: &[(&str, &str)] = &[
     (
+        "shear-smooth-small",
+        include_str!("../scenes/shear-smooth-small.toml"),
+    ),
+    ("shear-smooth", include_str!("../scenes/shear-smooth.toml")),
+    (
+        "shear-frictional-small",
+        include_str!("../scenes/shear-frictional-small.toml"),
+    ),
+    (
+        "shear-frictional",
+        include_str!("../scenes/shear-frictional.toml"),
+    ),
+    (
         "cooling-small",
         include_str!("../scenes/cooling-small.toml"),
     ),

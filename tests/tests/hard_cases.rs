@@ -411,3 +411,80 @@ fn long_elastic_run_has_no_secular_energy_drift() {
     // A secular drift would move the mean by as much again in the second half.
     assert!((mean[1] - mean[0]).abs() < 2e-4);
 }
+
+/// Dense frictional shear at φ = 0.6 (µ_f = 0.1, ε = 0.7, k* = 4e5, Lees-Edwards, strain 10):
+/// once the fcc start has melted (strain 1; the lattice planes forced to slide jam briefly, up to
+/// 2.3 % of D at this stiffness), the largest overlap stays below 1 % of D at every step (1.4 %
+/// at k* = 1e5: the softer contact fails it), and the contact part of
+/// the stress the step reports equals an independent sum of r ⊗ F over its per-pair records.
+/// (At µ_f = 0.5, φ = 0.6 lies above the frictional jamming fraction and the overlaps are set by
+/// geometry, about 5 % at any stiffness: not a numerical failure, so not this case.)
+#[test]
+#[allow(clippy::needless_range_loop)] // tensor components read best by index
+fn dense_frictional_shear_keeps_overlaps_below_one_percent() {
+    let text = r#"
+seed = 5
+[domain]
+solid_fraction = 0.6
+[particles]
+count = 500
+diameter = 1.0
+density = 1.0
+[initial]
+placement = "fcc"
+temperature = 0.01
+[effects.contact]
+model = "lsd"
+stiffness = 4.0e5
+restitution = 0.7
+[effects.friction]
+model = "tangential_spring"
+mu = 0.1
+[shear]
+rate = 1.0
+strain = 10.0
+[output]
+stress = true
+"#;
+    let mut b = build(text);
+    let (mut worst, mut start_up): (f64, f64) = (0.0, 0.0);
+    let mut checked = 0;
+    for s in 0..b.steps {
+        let r = b.stepper.step(&mut b.world, &mut ()).unwrap();
+        if b.world.time < 1.0 {
+            start_up = start_up.max(r.pairs.max_overlap);
+        } else {
+            worst = worst.max(r.pairs.max_overlap);
+        }
+        if s % 10_000 == 0 {
+            let st = b.stepper.stress(&b.world).unwrap();
+            let v = b.world.domain.volume();
+            let mut sum = [[0.0; 3]; 3];
+            for d in b.stepper.kernel().diagnostics() {
+                let f = d.f_normal + d.f_tangential;
+                for a in 0..3 {
+                    for c in 0..3 {
+                        sum[a][c] += d.r[a] * f[c] / v;
+                    }
+                }
+            }
+            for a in 0..3 {
+                for c in 0..3 {
+                    let want = st.normal[a][c] + st.tangential[a][c];
+                    assert!(
+                        (sum[a][c] - want).abs() <= 1e-12 * want.abs().max(1e-9),
+                        "contact stress {a}{c}: {} vs {want}",
+                        sum[a][c]
+                    );
+                }
+            }
+            checked += 1;
+        }
+    }
+    println!(
+        "phi 0.6 frictional shear to strain {:.1}: max overlap {worst:.3e} D after strain 1 ({start_up:.3e} D during the start-up), stress checked {checked}x",
+        b.world.time
+    );
+    assert!(worst < 0.01, "max overlap {worst}");
+    assert!(b.world.time >= 10.0);
+}

@@ -218,7 +218,7 @@ impl Analyzer for Clusters {
 
     fn compute(&mut self, ctx: &FrameCtx<'_>) -> Result<Vec<Output>, AnalyzerError> {
         let f = ctx.frame;
-        let st = find_clusters(&f.pos, &f.radius, &ctx.run.domain, self.tol);
+        let st = find_clusters(&f.pos, &f.radius, &ctx.domain(), self.tol);
         let mut hist: BTreeMap<usize, u64> = BTreeMap::new();
         for &s in &st.sizes {
             *hist.entry(s).or_default() += 1;

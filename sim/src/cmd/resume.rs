@@ -40,6 +40,8 @@ pub fn exec(args: ResumeArgs) -> anyhow::Result<ExitCode> {
     b.world.particles = cp.particles.clone();
     b.world.step = cp.step;
     b.world.time = cp.time;
+    // Sliding images sit where the clock puts them (ch4 §1.5).
+    b.world.domain.set_time(cp.time);
     b.stepper
         .kernel_mut()
         .restore_history(&b.world.particles, &b.world.domain, &cp.history);

@@ -1,4 +1,5 @@
-//! Triply periodic cuboid box [0, L_x) × [0, L_y) × [0, L_z).
+//! Triply periodic cuboid box [0, L_x) × [0, L_y) × [0, L_z), optionally with sliding
+//! (Lees-Edwards) images in y for homogeneous shear (the sliding part is in `lees_edwards.rs`).
 
 use crate::state::Vec3;
 
@@ -13,10 +14,18 @@ pub struct DomainError {
 }
 
 /// Periodic cuboid with side lengths `l` [m].
+///
+/// With a shear rate γ̇ ≠ 0 the image of the box above is shifted along x by the offset
+/// s(t) = γ̇ L_y t (mod L_x) and moves at +γ̇ L_y (ch4 §1.5). With γ̇ = 0 the offset is 0 and
+/// every operation reduces exactly to the plain periodic box.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PeriodicBox {
     l: Vec3,
     inv_l: Vec3,
+    /// Shear rate γ̇ [1/s] of u_x = γ̇ (y − L_y/2); 0 for a plain periodic box.
+    pub(super) shear_rate: f64,
+    /// Image offset s along x of the box above [m], in [0, L_x).
+    pub(super) offset: f64,
 }
 
 impl PeriodicBox {
@@ -30,6 +39,8 @@ impl PeriodicBox {
         Ok(Self {
             l,
             inv_l: Vec3::new(1.0 / l.x, 1.0 / l.y, 1.0 / l.z),
+            shear_rate: 0.0,
+            offset: 0.0,
         })
     }
 
@@ -54,11 +65,46 @@ impl PeriodicBox {
     /// per axis is exact; `round` (a libm call on baseline x86-64) is kept only for larger ones.
     #[inline(always)]
     pub fn min_image(&self, d: Vec3) -> Vec3 {
-        Vec3::new(
-            Self::nearest(d.x, self.l.x, self.inv_l.x),
-            Self::nearest(d.y, self.l.y, self.inv_l.y),
-            Self::nearest(d.z, self.l.z, self.inv_l.z),
+        self.min_image_jump(d).0
+    }
+
+    /// Nearest image r of the separation d = x_i − x_j and the streaming-velocity jump J of
+    /// that image of j: the relative velocity of i and the image is v_i − v_j − J x̂
+    /// (J = k γ̇ L_y for an image k boxes up in y; 0 without shear).
+    #[inline(always)]
+    pub fn min_image_jump(&self, d: Vec3) -> (Vec3, f64) {
+        // k: boxes the image of j was moved up in y.
+        let (y, k) = Self::nearest_k(d.y, self.l.y, self.inv_l.y);
+        let x = Self::nearest(d.x - k * self.offset, self.l.x, self.inv_l.x);
+        (
+            Vec3::new(x, y, Self::nearest(d.z, self.l.z, self.inv_l.z)),
+            k * self.shear_rate * self.l.y,
         )
+    }
+
+    /// [`Self::nearest`] and the number of box lengths k it subtracted (d − k L).
+    #[inline(always)]
+    fn nearest_k(d: f64, l: f64, inv_l: f64) -> (f64, f64) {
+        let h = 0.5 * l;
+        if d > h {
+            let s = d - l;
+            if s > h {
+                let k = (d * inv_l).round();
+                (d - l * k, k)
+            } else {
+                (s, 1.0)
+            }
+        } else if d < -h {
+            let s = d + l;
+            if s < -h {
+                let k = (d * inv_l).round();
+                (d - l * k, k)
+            } else {
+                (s, -1.0)
+            }
+        } else {
+            (d, 0.0)
+        }
     }
 
     #[inline(always)]

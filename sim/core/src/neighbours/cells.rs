@@ -1,5 +1,7 @@
 //! Linked-cell binning on the periodic box, with the neighbour-cell stencil deduplicated for
-//! boxes only one or two cells wide.
+//! boxes only one or two cells wide. In a sheared box the rows across the sliding boundary are
+//! searched at the x shifted by the image offset (four cells wide, since the offset is not a
+//! whole number of cells; ch4 §6 "the skin must cover Lees-Edwards image shifts").
 
 use crate::domain::PeriodicBox;
 use crate::state::Vec3;
@@ -7,6 +9,9 @@ use crate::state::Vec3;
 /// Particles binned into a grid of cells at least `min_cell` wide.
 pub(crate) struct CellGrid {
     nc: [usize; 3],
+    /// Image offset of the box above in cells (0 without shear), and whether the box slides.
+    shift: f64,
+    sheared: bool,
     /// start[c]..start[c+1] indexes `members` for cell c.
     start: Vec<u32>,
     members: Vec<u32>,
@@ -55,6 +60,8 @@ impl CellGrid {
         }
         Self {
             nc,
+            shift: domain.offset() / l.x * nc[0] as f64,
+            sheared: domain.is_sheared(),
             start,
             members,
             cell_of,
@@ -62,7 +69,66 @@ impl CellGrid {
     }
 
     /// Calls `f(j)` for every particle in the cells around particle `i`'s cell, each cell once.
-    pub fn for_each_near(&self, i: usize, mut f: impl FnMut(u32)) {
+    pub fn for_each_near(&self, i: usize, f: impl FnMut(u32)) {
+        if self.sheared {
+            self.for_each_near_sheared(i, f)
+        } else {
+            self.for_each_near_periodic(i, f)
+        }
+    }
+
+    fn for_each_near_sheared(&self, i: usize, mut f: impl FnMut(u32)) {
+        let c = self.cell_of[i] as usize;
+        let [nx, ny, nz] = self.nc;
+        let (cx, cy, cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
+        let mut cells: Vec<usize> = Vec::with_capacity(48);
+        let zs: &[isize] = if nz < 3 { &[0, 1] } else { &[-1, 0, 1] };
+        for &dz in zs {
+            let z = (cz as isize + dz).rem_euclid(nz as isize) as usize;
+            if ny < 3 {
+                // Every row is both a direct and a sliding neighbour: search the whole plane.
+                for y in 0..ny {
+                    cells.extend((0..nx).map(|x| (z * ny + y) * nx + x));
+                }
+                continue;
+            }
+            for dy in [-1isize, 0, 1] {
+                let yy = cy as isize + dy;
+                let y = yy.rem_euclid(ny as isize) as usize;
+                let row = (z * ny + y) * nx;
+                let centre = if yy >= ny as isize {
+                    // The row above is the image box, moved by +s: look at x − s.
+                    Some((cx as f64 - self.shift).floor())
+                } else if yy < 0 {
+                    Some((cx as f64 + self.shift).floor())
+                } else {
+                    None
+                };
+                match centre {
+                    None if nx < 3 => cells.extend((0..nx).map(|x| row + x)),
+                    None => cells.extend(
+                        [-1isize, 0, 1]
+                            .iter()
+                            .map(|&dx| row + (cx as isize + dx).rem_euclid(nx as isize) as usize),
+                    ),
+                    Some(_) if nx <= 4 => cells.extend((0..nx).map(|x| row + x)),
+                    Some(m) => cells.extend(
+                        (-1..=2).map(|dx| row + (m as isize + dx).rem_euclid(nx as isize) as usize),
+                    ),
+                }
+            }
+        }
+        cells.sort_unstable();
+        cells.dedup();
+        for cell in cells {
+            let (a, b) = (self.start[cell] as usize, self.start[cell + 1] as usize);
+            for &j in &self.members[a..b] {
+                f(j);
+            }
+        }
+    }
+
+    fn for_each_near_periodic(&self, i: usize, mut f: impl FnMut(u32)) {
         let c = self.cell_of[i] as usize;
         let cx = c % self.nc[0];
         let cy = (c / self.nc[0]) % self.nc[1];

@@ -27,6 +27,8 @@ pub struct VerletList {
     /// Starts of the transposed rows.
     pub rev_start: Vec<u32>,
     pos_at_build: Vec<Vec3>,
+    /// Lees-Edwards image offset at the build [m] (0 without shear).
+    offset_at_build: f64,
     /// Number of builds so far.
     pub builds: u64,
 }
@@ -64,11 +66,23 @@ impl VerletList {
     }
 
     /// True when some particle moved more than skin/2 since the last build (or never built).
+    ///
+    /// In a sheared box the images across the sliding boundary also moved by Δs, so a pair
+    /// across it may have closed by 2 max|Δx| + |Δs|: the limit on |Δx| is (skin − |Δs|)/2.
     pub fn needs_rebuild(&self, pos: &[Vec3], domain: &PeriodicBox) -> bool {
         if self.pos_at_build.len() != pos.len() || self.builds == 0 {
             return true;
         }
-        let lim = 0.25 * self.skin * self.skin;
+        let mut half = 0.5 * self.skin;
+        if domain.is_sheared() {
+            let lx = domain.lengths().x;
+            let ds = (domain.offset() - self.offset_at_build).rem_euclid(lx);
+            half -= 0.5 * ds.min(lx - ds);
+            if half <= 0.0 {
+                return true;
+            }
+        }
+        let lim = half * half;
         pos.par_iter()
             .zip(self.pos_at_build.par_iter())
             .with_min_len(4096)
@@ -154,6 +168,7 @@ impl VerletList {
         self.rev_start = rev_start;
         self.pos_at_build.clear();
         self.pos_at_build.extend_from_slice(pos);
+        self.offset_at_build = domain.offset();
         self.builds += 1;
         map
     }
@@ -203,6 +218,38 @@ mod tests {
             // A second build maps every pair to itself.
             let map = vl.build(&pos, &radius, &domain);
             assert!(map.iter().enumerate().all(|(a, &b)| a as u32 == b));
+        }
+    }
+
+    #[test]
+    fn sheared_boxes_match_brute_force_at_any_offset() {
+        let mut seed = 777u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        // Boxes from 2 to 13 cells wide; offsets spread over the whole period.
+        for &(l, n) in &[(2.5, 30usize), (6.0, 200), (12.0, 600), (14.9, 900)] {
+            for t in [0.0, 0.137, 0.5, 0.93, 7.71] {
+                let mut domain = PeriodicBox::sheared(Vec3::new(l, l, l), 1.0).unwrap();
+                domain.set_time(t * l);
+                let pos: Vec<Vec3> = (0..n)
+                    .map(|_| Vec3::new(rnd() * l, rnd() * l, rnd() * l))
+                    .collect();
+                let radius: Vec<f64> = (0..n).map(|_| 0.2 + 0.3 * rnd()).collect();
+                let mut vl = VerletList::new(0.2, 0.2);
+                vl.build(&pos, &radius, &domain);
+                let got: Vec<(u32, u32)> =
+                    vl.pi.iter().copied().zip(vl.pj.iter().copied()).collect();
+                assert_eq!(
+                    got,
+                    brute(&pos, &radius, &domain, 0.4),
+                    "box {l}, offset {}",
+                    domain.offset()
+                );
+            }
         }
     }
 }

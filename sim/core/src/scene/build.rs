@@ -72,6 +72,10 @@ pub struct Built {
     pub output_every: u64,
     /// Collisions per particle done during equilibration.
     pub equilibration_collisions: f64,
+    /// Publish the stress split and the energy counters (the stepper's diagnostics are on).
+    pub stress: bool,
+    /// Publish the contact list.
+    pub contacts: bool,
 }
 
 /// Radius, mass and species index per particle.
@@ -225,7 +229,18 @@ impl Scene {
         let (radius, mass, species) = self.particle_table()?;
         let n = radius.len();
         let v_solid: f64 = radius.iter().map(|r| 4.0 / 3.0 * PI * r * r * r).sum();
-        let domain = match (f.domain.box_, f.domain.solid_fraction) {
+        let rate = match &f.shear {
+            Some(sh) if !(sh.rate.is_finite() && sh.rate != 0.0) => {
+                return Err(self.err(
+                    "shear",
+                    Some("rate"),
+                    format!("{} is out of range; allowed: finite and != 0", sh.rate),
+                ))
+            }
+            Some(sh) => sh.rate,
+            None => 0.0,
+        };
+        let mut domain = match (f.domain.box_, f.domain.solid_fraction) {
             (Some(b), None) => PeriodicBox::new(Vec3::from(b))
                 .map_err(|e| self.err("domain", Some("box"), e.to_string()))?,
             (None, Some(phi)) => {
@@ -241,6 +256,10 @@ impl Scene {
             }
             _ => return Err(self.err("domain", None, "give exactly one of box or solid_fraction")),
         };
+        if rate != 0.0 {
+            domain = PeriodicBox::sheared(domain.lengths(), rate)
+                .map_err(|e| self.err("shear", Some("rate"), e.to_string()))?;
+        }
         let phi = v_solid / domain.volume();
         let placement = f.initial.placement.unwrap_or(Placement::Random);
         if phi > placement.max_fraction() {
@@ -275,10 +294,18 @@ impl Scene {
             particles.push(k as u64, species[k], pos[k], radius[k], mass[k]);
         }
         maxwellian(&mut particles, t0, &mut rng);
+        let sheared = f.shear.is_some();
+        if sheared && f.shear.as_ref().and_then(|s| s.profile).unwrap_or(true) {
+            for (x, v) in particles.pos.iter().zip(particles.vel.iter_mut()) {
+                v.x += domain.streaming(x.y);
+            }
+        }
 
         let reference = f.reference.clone().unwrap_or_default();
         let v_free = match reference.speed {
             Some(v) => self.positive("reference", "speed", v)?,
+            // ch4 §1.3: Ha_γ̇ and k* refer to v_ref = γ̇ D.
+            None if sheared => rate.abs() * 2.0 * radius[0],
             None if t0 > 0.0 => t0.sqrt(),
             None => {
                 return Err(self.err(
@@ -291,8 +318,17 @@ impl Scene {
         let v_max = match reference.max_speed {
             Some(v) => self.positive("reference", "max_speed", v)?,
             None => {
-                let vmax = particles.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
-                (2.0 * vmax).max(v_free)
+                // Relative speeds: thermal (peculiar) plus at most γ̇ D between touching
+                // neighbours under shear.
+                let vmax = particles
+                    .pos
+                    .iter()
+                    .zip(&particles.vel)
+                    .map(|(x, v)| domain.peculiar(x, v).norm())
+                    .fold(0.0, f64::max);
+                (2.0 * vmax)
+                    .max(v_free)
+                    .max(2.0 * rate.abs() * 2.0 * particles.max_radius())
             }
         };
         let (r0, m0) = (radius[0], mass[0]);
@@ -337,11 +373,35 @@ impl Scene {
             time.dt,
         )
         .map_err(|e| self.err("time", Some("dt"), e.to_string()))?;
-        let steps = match (time.steps, time.duration) {
-            (Some(s), None) => s,
-            (None, Some(d)) => (self.positive("time", "duration", d)? / ts.dt).ceil() as u64,
-            _ => return Err(self.err("time", None, "give exactly one of steps or duration")),
+        let strain = f.shear.as_ref().and_then(|s| s.strain);
+        let steps = match (time.steps, time.duration, strain) {
+            (Some(s), None, None) => s,
+            (None, Some(d), None) => (self.positive("time", "duration", d)? / ts.dt).ceil() as u64,
+            (None, None, Some(g)) => {
+                (self.positive("shear", "strain", g)? / (rate.abs() * ts.dt)).ceil() as u64
+            }
+            _ => {
+                return Err(self.err(
+                    "time",
+                    None,
+                    "give exactly one of [time] steps, [time] duration or [shear] strain",
+                ))
+            }
         };
+        // Nearest images are unique only if every side holds two interaction ranges.
+        let range = 2.0 * particles.max_radius() + composed.kernel.reach() + skin;
+        let l = domain.lengths();
+        if l.min() < 2.0 * range {
+            return Err(self.err(
+                "domain",
+                None,
+                format!(
+                    "smallest box side {:.4} m is below twice the interaction range 2 x {range:.4} m (diameter + cohesion reach + skin); allowed: >= {:.4} m",
+                    l.min(),
+                    2.0 * range
+                ),
+            ));
+        }
         let every = f.output.as_ref().and_then(|o| o.every).unwrap_or(100);
         if every == 0 {
             return Err(self.err("output", Some("every"), "0 is out of range; allowed: >= 1"));
@@ -380,6 +440,13 @@ impl Scene {
             step: 0,
         };
         let eq = f.initial.equilibrate_collisions.unwrap_or(0.0);
+        if sheared && eq > 0.0 {
+            return Err(self.err(
+                "initial",
+                Some("equilibrate_collisions"),
+                format!("{eq} is out of range for a sheared scene; allowed: 0 (the shear sets the state up)"),
+            ));
+        }
         if eq.is_nan() || eq < 0.0 {
             return Err(self.err(
                 "initial",
@@ -393,11 +460,24 @@ impl Scene {
             0.0
         };
         let mut table = resolved_table(&composed, &groups, &ts, phi, n, v_max);
-        if f.kind.as_deref().unwrap_or("cooling") == "cooling" {
+        let kind = f
+            .kind
+            .clone()
+            .unwrap_or_else(|| if sheared { "shear" } else { "cooling" }.into());
+        if kind == "cooling" {
             add_cooling_rows(&mut table, &world, phi, &groups);
         }
+        if sheared {
+            super::shear_rows::add(&mut table, &world, &groups, ts.dt, skin);
+        }
+        let output = f.output.clone().unwrap_or_default();
+        let contacts = output.contacts.unwrap_or(false);
+        let stress = output.stress.unwrap_or(sheared) || contacts;
         let mut stepper = Stepper::new(composed.kernel, composed.body, ts.dt, guard);
         stepper.set_dashpot_velocity(time.dashpot_velocity.unwrap_or_default());
+        if stress {
+            stepper.set_diagnostics(true);
+        }
         let name = f.name.clone().unwrap_or_else(|| {
             std::path::Path::new(&self.path)
                 .file_stem()
@@ -405,7 +485,7 @@ impl Scene {
         });
         Ok(Built {
             name,
-            kind: f.kind.clone().unwrap_or_else(|| "cooling".into()),
+            kind,
             description: f.description.clone(),
             seed,
             world,
@@ -416,6 +496,8 @@ impl Scene {
             steps,
             output_every: every,
             equilibration_collisions: done,
+            stress,
+            contacts,
         })
     }
 

@@ -27,11 +27,29 @@ pub struct SceneFile {
     /// Effects, by slot: contact (required), cohesion, friction, gravity. Each has `model`.
     pub effects: BTreeMap<String, toml::Table>,
     /// Time step and run length.
+    #[serde(default)]
     pub time: TimeSpec,
     /// Run-time guards.
     pub guard: Option<GuardSpec>,
     /// Output cadence.
     pub output: Option<OutputSpec>,
+    /// Homogeneous simple shear with Lees-Edwards images (ch4 §1.5).
+    pub shear: Option<ShearSpec>,
+}
+
+/// `[shear]`: u_x = γ̇ (y − L_y/2) through sliding periodic images (x flow, y gradient,
+/// z vorticity); no thermostat, energy enters by shear work only.
+#[derive(Debug, Clone, Default, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShearSpec {
+    /// Shear rate γ̇ [1/s], finite and ≠ 0. The reference speed becomes γ̇ D (so `ha0` of the
+    /// cohesion is Ha_γ̇, ch4 §1.3) unless `[reference] speed` says otherwise.
+    pub rate: f64,
+    /// Run length as total strain γ̇ t > 0 (instead of `[time] steps` or `duration`).
+    pub strain: Option<f64>,
+    /// Start from the streaming profile plus the thermal velocities (default true); false starts
+    /// at rest and lets the boundary set the flow up.
+    pub profile: Option<bool>,
 }
 
 /// `[domain]`: give `box` or `solid_fraction` (cube sized for the particle count).
@@ -137,4 +155,10 @@ pub struct GuardSpec {
 pub struct OutputSpec {
     /// Steps between published frames, ≥ 1 (default 100).
     pub every: Option<u64>,
+    /// Publish the stress split by kind and the energy counters with every frame (default
+    /// false; costs one pass over the pairs per step when on). On by default in sheared scenes.
+    pub stress: Option<bool>,
+    /// Publish the contact list (pairs, separation, normal, tangential and cohesive force) with
+    /// every frame (default false; turns the stress diagnostics on).
+    pub contacts: Option<bool>,
 }

@@ -10,12 +10,13 @@ mod build;
 mod error;
 mod file;
 mod groups;
+mod shear_rows;
 
 pub use build::{Built, ResolvedTable};
 pub use error::SceneError;
 pub use file::{
     DomainSpec, GuardSpec, InitialSpec, OutputSpec, ParticlesSpec, ReferenceSpec, SceneFile,
-    SpeciesSpec, TimeSpec,
+    ShearSpec, SpeciesSpec, TimeSpec,
 };
 pub use groups::Groups;
 

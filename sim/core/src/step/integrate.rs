@@ -30,8 +30,22 @@ pub(super) fn half_kick(p: &mut Particles, f: &Forces, dt: f64, torques: bool) {
         });
 }
 
-/// x += v Δt, wrapped into the box.
-pub(super) fn drift(p: &mut Particles, domain: &PeriodicBox, dt: f64) {
+/// x += v Δt, wrapped into the box. In a sheared box a particle crossing the sliding boundary
+/// also has its v_x shifted by the streaming jump; returns the kinetic energy those jumps added
+/// [J] (summed in index order; 0 without shear).
+pub(super) fn drift(p: &mut Particles, domain: &PeriodicBox, dt: f64) -> f64 {
+    if domain.is_sheared() {
+        let mut gained = 0.0;
+        for ((x, v), m) in p.pos.iter_mut().zip(p.vel.iter_mut()).zip(&p.mass) {
+            *x += *v * dt;
+            let vx = v.x;
+            let jump = domain.wrap_moving(x, v);
+            if jump != 0.0 {
+                gained += m * jump * (vx + 0.5 * jump);
+            }
+        }
+        return gained;
+    }
     p.pos
         .par_iter_mut()
         .zip(&p.vel)
@@ -40,6 +54,7 @@ pub(super) fn drift(p: &mut Particles, domain: &PeriodicBox, dt: f64) {
             *x += v * dt;
             domain.wrap(x);
         });
+    0.0
 }
 
 /// Replaces a predicted kick by the true one: v += (F_new − F_old)/m Δt/2 (and for ω).

@@ -5,15 +5,19 @@
 //! Velocity-dependent forces (dashpots, tangential springs) see the half-step velocity, as in
 //! LAMMPS (ch2 §6). Each stage is timed; the totals are reported by [`Stepper::timers`].
 
+mod diagnostics;
 mod forces;
 mod guard;
 mod integrate;
 mod pair_kernel;
 mod timers;
 
+pub use diagnostics::{EnergyCounters, StressParts, Tensor};
 pub use forces::{Forces, KindForces};
 pub use guard::{EnergyWatch, GuardConfig, Instability, InstabilityKind};
-pub use pair_kernel::{ContactEvent, Pair, PairEnergy, PairHistory, PairKernel, PairStats};
+pub use pair_kernel::{
+    ContactEvent, Pair, PairDiag, PairEnergy, PairHistory, PairKernel, PairStats,
+};
 pub use timers::StageTimers;
 
 use crate::domain::PeriodicBox;
@@ -78,6 +82,7 @@ pub struct Stepper {
     dashpot: DashpotVelocity,
     old: Forces,
     energy: EnergyWatch,
+    counters: Option<EnergyCounters>,
 }
 
 impl Stepper {
@@ -100,6 +105,7 @@ impl Stepper {
             dashpot: DashpotVelocity::default(),
             old: Forces::default(),
             energy: EnergyWatch::default(),
+            counters: None,
         }
     }
 
@@ -114,6 +120,36 @@ impl Stepper {
             self.primed = false;
         }
         self.forces = Forces::new(self.forces.force.len(), on);
+    }
+
+    /// Keeps per-pair diagnostics and integrates the energy counters from the next force
+    /// evaluation on (stress and energy budget on request; off costs nothing). Counters start
+    /// at zero when switched on.
+    pub fn set_diagnostics(&mut self, on: bool) {
+        self.kernel.set_diagnostics(on);
+        self.counters = on.then(EnergyCounters::default);
+        self.primed = false;
+    }
+
+    /// The energy counters (None unless diagnostics are on).
+    pub fn counters(&self) -> Option<&EnergyCounters> {
+        self.counters.as_ref()
+    }
+
+    /// Restores the energy counters (resuming from a checkpoint).
+    pub fn set_counters(&mut self, c: EnergyCounters) {
+        if self.counters.is_some() {
+            self.counters = Some(c);
+        }
+    }
+
+    /// The stress of the last evaluated state split by kind (None unless diagnostics are on).
+    pub fn stress(&self, world: &World) -> Option<StressParts> {
+        self.counters.is_some().then(|| {
+            let mut d = world.domain;
+            d.set_time(world.time);
+            diagnostics::stress(&world.particles, &d, self.kernel.diagnostics())
+        })
     }
 
     /// The composed pair kernel.
@@ -160,13 +196,11 @@ impl Stepper {
         if self.forces.force.len() != n {
             self.forces = Forces::new(n, self.forces.by_kind.is_some());
         }
-        let stats = self.kernel.compute(
-            &world.particles,
-            &world.domain,
-            self.dt,
-            &mut self.forces,
-            None,
-        );
+        let mut domain = world.domain;
+        domain.set_time(world.time);
+        let stats = self
+            .kernel
+            .compute(&world.particles, &domain, self.dt, &mut self.forces, None);
         self.add_body(&world.particles);
         self.primed = true;
         stats
@@ -192,7 +226,9 @@ impl Stepper {
         let t0 = Instant::now();
         integrate::half_kick(&mut world.particles, &self.forces, dt, torques);
         let t1 = Instant::now();
-        integrate::drift(&mut world.particles, &world.domain, dt);
+        // The sliding images are where they are at t + Δt (ch4 §1.5).
+        world.domain.set_time(world.time + dt);
+        let crossing = integrate::drift(&mut world.particles, &world.domain, dt);
         let predict = self.dashpot == DashpotVelocity::Predicted;
         if predict {
             self.old.force.clone_from(&self.forces.force);
@@ -210,6 +246,10 @@ impl Stepper {
             want.then_some(&mut self.events),
         );
         self.add_body(&world.particles);
+        if let Some(c) = self.counters.as_mut() {
+            c.add_pairs(self.kernel.diagnostics(), dt);
+            c.shear_work += crossing;
+        }
         let t3 = Instant::now();
         if predict {
             integrate::correct_kick(&mut world.particles, &self.forces, &self.old, dt, torques);
@@ -236,7 +276,11 @@ impl Stepper {
         let Some(bound) = self.guard.energy_growth else {
             return Ok(());
         };
-        if self.body.is_some() || !world.step.is_multiple_of(self.guard.energy_every.max(1)) {
+        // Gravity and shear do work on the particles: the guard watches unforced scenes only.
+        if self.body.is_some()
+            || world.domain.is_sheared()
+            || !world.step.is_multiple_of(self.guard.energy_every.max(1))
+        {
             return Ok(());
         }
         let p = &world.particles;

@@ -55,6 +55,28 @@ pub struct PairStats {
     pub rebuilt: bool,
 }
 
+/// What only the step knows about one listed pair, kept when diagnostics are on (ch4 §2.1
+/// stress, energy budget; ch11 hard case "contact stress from the contact list").
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PairDiag {
+    /// Nearest-image separation r = x_i − x_j [m].
+    pub r: Vec3,
+    /// Normal contact force on i (spring + dashpot) [N].
+    pub f_normal: Vec3,
+    /// Tangential (friction) force on i [N].
+    pub f_tangential: Vec3,
+    /// Cohesive force on i [N].
+    pub f_cohesion: Vec3,
+    /// Streaming-velocity jump of the image of j [m/s] (0 unless across the sliding boundary).
+    pub jump: f64,
+    /// Power of the dashpot on the relative motion, b v_n² ≤ 0 [W].
+    pub p_dashpot: f64,
+    /// Power of the tangential force on the relative surface motion F_t·v_t [W].
+    pub p_tangential: f64,
+    /// In contact (overlapping).
+    pub touching: bool,
+}
+
 /// Energies stored in the pairs [J].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PairEnergy {
@@ -104,6 +126,10 @@ pub trait PairKernel: Send + Sync {
     fn history(&self, p: &Particles) -> Vec<PairHistory>;
     /// Rebuilds the list for `p` and restores history from a checkpoint.
     fn restore_history(&mut self, p: &Particles, domain: &PeriodicBox, h: &[PairHistory]);
+    /// Keeps a [`PairDiag`] per listed pair from the next evaluation on (off: no cost).
+    fn set_diagnostics(&mut self, on: bool);
+    /// Per-pair diagnostics of the last evaluation, indexed like the list (empty when off).
+    fn diagnostics(&self) -> &[PairDiag];
 }
 
 /// The generic pair kernel over a normal, a cohesion and a tangential law.
@@ -121,6 +147,8 @@ pub struct Pair<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> {
     now: Vec<bool>,
     out: Vec<(Vec3, T::Torque)>,
     kinds: Vec<[Vec3; 3]>,
+    diag_on: bool,
+    diag: Vec<PairDiag>,
 }
 
 /// Per-pair result before it is stored.
@@ -131,6 +159,25 @@ struct PairResult<Tq> {
     torque: Tq,
     touching: bool,
     overlap: f64,
+    r: Vec3,
+    jump: f64,
+    p_dashpot: f64,
+    p_tangential: f64,
+}
+
+impl<Tq> PairResult<Tq> {
+    fn diag(&self) -> PairDiag {
+        PairDiag {
+            r: self.r,
+            f_normal: self.f_contact,
+            f_tangential: self.f_friction,
+            f_cohesion: self.f_cohesion,
+            jump: self.jump,
+            p_dashpot: self.p_dashpot,
+            p_tangential: self.p_tangential,
+            touching: self.touching,
+        }
+    }
 }
 
 impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
@@ -147,6 +194,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             now: Vec::new(),
             out: Vec::new(),
             kinds: Vec::new(),
+            diag_on: false,
+            diag: Vec::new(),
         }
     }
 
@@ -178,14 +227,16 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         domain: &PeriodicBox,
         i: usize,
         j: usize,
-    ) -> (PairGeom, f64, f64) {
-        let r = domain.min_image(p.pos[i] - p.pos[j]);
+    ) -> (PairGeom, f64, f64, Vec3, f64) {
+        // Across a sliding boundary the image of j moves with the jump J (0 otherwise).
+        let (r, jump) = domain.min_image_jump(p.pos[i] - p.pos[j]);
         let dist = r.norm();
         let n = r / dist;
         let l_ref = p.radius[i] + p.radius[j];
         let gap = dist - l_ref;
         let delta = (-gap).max(0.0);
-        let v_rel = p.vel[i] - p.vel[j];
+        let mut v_rel = p.vel[i] - p.vel[j];
+        v_rel.x -= jump;
         let (lever_i, lever_j) = (p.radius[i] - 0.5 * delta, p.radius[j] - 0.5 * delta);
         let v_t = if T::ACTIVE {
             let vc = v_rel - (p.omega[i] * lever_i + p.omega[j] * lever_j).cross(&n);
@@ -204,7 +255,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             m_eff: p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
             l_ref,
         };
-        (g, lever_i, lever_j)
+        (g, lever_i, lever_j, r, jump)
     }
 
     #[inline(always)]
@@ -217,7 +268,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         h: &mut T::History,
         dt: f64,
     ) -> PairResult<T::Torque> {
-        let (g, lever_i, lever_j) = self.geom(p, domain, i, j);
+        let (g, lever_i, lever_j, sep, jump) = self.geom(p, domain, i, j);
         let mut r = PairResult {
             f_contact: Vec3::zeros(),
             f_cohesion: Vec3::zeros(),
@@ -225,6 +276,10 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             torque: T::Torque::default(),
             touching: g.delta > 0.0,
             overlap: g.delta / g.l_ref,
+            r: sep,
+            jump,
+            p_dashpot: 0.0,
+            p_tangential: 0.0,
         };
         if g.delta > 0.0 {
             let nf = self.normal.force(&g);
@@ -234,6 +289,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 0.0
             };
             r.f_contact = g.n * nf.total();
+            r.p_dashpot = nf.damping * g.v_n;
             if C::ACTIVE {
                 r.f_cohesion = -g.n * f_coh;
             }
@@ -242,6 +298,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 // Torque of a force at the contact point, −lever n from each centre.
                 let c = g.n.cross(&ft);
                 r.f_friction = ft;
+                r.p_tangential = ft.dot(&g.v_t);
                 r.torque = T::Torque::new(-c * lever_i, -c * lever_j);
             }
         } else {
@@ -340,14 +397,35 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         if split {
             self.kinds.resize(self.list.len(), [Vec3::zeros(); 3]);
         }
+        if self.diag_on {
+            self.diag.resize(self.list.len(), PairDiag::default());
+        }
         let mut hist = std::mem::take(&mut self.hist);
         let mut outb = std::mem::take(&mut self.out);
         let mut kinds = std::mem::take(&mut self.kinds);
         let mut now = std::mem::take(&mut self.now);
+        let mut diag = std::mem::take(&mut self.diag);
         now.resize(self.list.len(), false);
         let this = &*self;
         let (pi, pj) = (&this.list.pi, &this.list.pj);
-        let worst = if split {
+        let worst = if this.diag_on {
+            // Diagnostics on request: the same loop, keeping what the stress and the energy
+            // budget need (and the per-kind split when asked).
+            outb.par_iter_mut()
+                .zip(diag.par_iter_mut())
+                .zip(hist.par_iter_mut())
+                .zip(now.par_iter_mut())
+                .enumerate()
+                .with_min_len(512)
+                .map(|(q, (((o, dg), h), t))| {
+                    let r = this.pair(p, domain, pi[q] as usize, pj[q] as usize, h, dt);
+                    *o = (r.f_contact + r.f_cohesion + r.f_friction, r.torque);
+                    *dg = r.diag();
+                    *t = r.touching;
+                    (r.overlap, q)
+                })
+                .reduce(|| (0.0, 0), worst_of)
+        } else if split {
             outb.par_iter_mut()
                 .zip(kinds.par_iter_mut())
                 .zip(hist.par_iter_mut())
@@ -378,7 +456,14 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         };
         self.hist = hist;
         self.out = outb;
+        if split && self.diag_on {
+            kinds.resize(diag.len(), [Vec3::zeros(); 3]);
+            for (k, d) in kinds.iter_mut().zip(&diag) {
+                *k = [d.f_normal, d.f_cohesion, d.f_tangential];
+            }
+        }
         self.kinds = kinds;
+        self.diag = diag;
 
         let mut stats = PairStats {
             max_overlap: worst.0,
@@ -399,10 +484,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
                 }
                 if let Some(ev) = events.as_deref_mut() {
                     let (i, j) = (self.list.pi[q] as usize, self.list.pj[q] as usize);
-                    let v_n = domain
-                        .min_image(p.pos[i] - p.pos[j])
-                        .normalize()
-                        .dot(&(p.vel[i] - p.vel[j]));
+                    let (r, jump) = domain.min_image_jump(p.pos[i] - p.pos[j]);
+                    let v_n = r.normalize().dot(&(p.vel[i] - p.vel[j] - Vec3::x() * jump));
                     ev.push(ContactEvent {
                         id_i: p.id[i],
                         id_j: p.id[j],
@@ -420,7 +503,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
     fn energy(&self, p: &Particles, domain: &PeriodicBox) -> PairEnergy {
         let mut e = PairEnergy::default();
         for q in 0..self.list.len() {
-            let (g, _, _) = self.geom(
+            let (g, ..) = self.geom(
                 p,
                 domain,
                 self.list.pi[q] as usize,
@@ -455,6 +538,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
             + (self.touching.capacity() + self.now.capacity()) * size_of::<bool>()
             + self.out.capacity() * size_of::<(Vec3, T::Torque)>()
             + self.kinds.capacity() * size_of::<[Vec3; 3]>()
+            + self.diag.capacity() * size_of::<PairDiag>()
     }
 
     fn torques(&self) -> bool {
@@ -475,6 +559,17 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
                 history: T::history_to_array(&self.hist[q]),
             })
             .collect()
+    }
+
+    fn set_diagnostics(&mut self, on: bool) {
+        self.diag_on = on;
+        if !on {
+            self.diag = Vec::new();
+        }
+    }
+
+    fn diagnostics(&self) -> &[PairDiag] {
+        &self.diag
     }
 
     fn restore_history(&mut self, p: &Particles, domain: &PeriodicBox, h: &[PairHistory]) {

@@ -1,6 +1,8 @@
 //! `frame/particles`: one row per particle: id, species, radius, position, velocity, angular
-//! velocity, and (when asked for) the force on it split by effect kind.
+//! velocity, and (when asked for) the force on it split by effect kind; the step's stress and
+//! energy counters travel in the metadata ([`super::frame_stress`]).
 
+use super::frame_stress::FrameStress;
 use super::{arr_f64, batch, f64_field, f64s, u32s, u64s, SchemaError};
 use arrow::array::{ArrayRef, RecordBatch, UInt32Array, UInt64Array};
 use arrow::datatypes::{DataType, Field};
@@ -32,6 +34,15 @@ fn read_vec(b: &RecordBatch, name: &str) -> Result<Vec<Vec3>, SchemaError> {
 
 /// The frame of `p`; `forces` adds `f_contact_*`, `f_cohesion_*`, `f_friction_*`, `f_body_*`.
 pub fn encode(p: &Particles, forces: Option<&KindForces>) -> Result<RecordBatch, SchemaError> {
+    encode_with(p, forces, None)
+}
+
+/// [`encode`] with the step's stress and energies in the metadata.
+pub fn encode_with(
+    p: &Particles,
+    forces: Option<&KindForces>,
+    stress: Option<&FrameStress>,
+) -> Result<RecordBatch, SchemaError> {
     let mut cols: Vec<(Field, ArrayRef)> = vec![
         (
             Field::new("id", DataType::UInt64, false),
@@ -52,7 +63,11 @@ pub fn encode(p: &Particles, forces: Option<&KindForces>) -> Result<RecordBatch,
         vec_cols("f_friction", &f.friction, &mut cols);
         vec_cols("f_body", &f.body, &mut cols);
     }
-    batch(T, cols, HashMap::new())
+    let mut meta = HashMap::new();
+    if let Some(s) = stress {
+        s.to_metadata(&mut meta);
+    }
+    batch(T, cols, meta)
 }
 
 /// A decoded particle frame.
@@ -72,6 +87,8 @@ pub struct Frame {
     pub omega: Vec<Vec3>,
     /// Per-kind forces, when the frame carries them.
     pub forces: Option<KindForces>,
+    /// The step's stress and energies, when the scene publishes them.
+    pub stress: Option<FrameStress>,
 }
 
 /// Reads a frame back.
@@ -94,6 +111,7 @@ pub fn decode(b: &RecordBatch) -> Result<Frame, SchemaError> {
         vel: read_vec(b, "vel")?,
         omega: read_vec(b, "omega")?,
         forces,
+        stress: FrameStress::from_metadata(b.schema().metadata())?,
     })
 }
 

@@ -1,0 +1,187 @@
+//! `stress`: the step's stress tensor split by kind (kinetic, normal contact, tangential,
+//! cohesion in contact and across a gap), the pressure, the shear stress τ = −P_xy, the stress
+//! ratio µ = τ/P, the inertial number, the energetic scaling σ* and the energy budget of the
+//! sheared flow (ch4 §2.1, §2.2, §1.5). Reads only what the step published (`[output] stress`):
+//! forces are never re-derived from positions.
+//!
+//! Output `analysis/stress`, one row per frame: P, tau, mu (NaN when P ≤ 0: ch4 §6 "do not
+//! average µ across a sign change"), N1 = P_xx − P_yy, N2 = P_yy − P_zz, the xy component and the
+//! pressure of each part, I = γ̇ D sqrt(ρ/P), sigma* = τ D³/Φ_vdW (cohesive runs), the viscous
+//! heating rate τ γ̇ V, the dissipation rate between this frame and the last (dashpot + friction
+//! counters), the shear-work rate from the boundary counter, and the cumulative counters.
+
+use crate::analyzer::{Analyzer, AnalyzerError, FrameCtx, Output, RunInfo};
+use crate::table::Table;
+use grains_core::step::{StressParts, Tensor};
+use grains_stream::schema::frame_stress::FrameEnergy;
+use std::f64::consts::PI;
+
+/// Scalars of one stress tensor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StressScalars {
+    /// Pressure tr(P)/3 [Pa], positive in compression.
+    pub p: f64,
+    /// Shear stress τ = −P_xy [Pa] (positive for u_x = γ̇ y).
+    pub tau: f64,
+    /// First normal stress difference P_xx − P_yy [Pa].
+    pub n1: f64,
+    /// Second normal stress difference P_yy − P_zz [Pa].
+    pub n2: f64,
+}
+
+/// The scalars of a tensor (ch4 §2.1).
+pub fn scalars(t: &Tensor) -> StressScalars {
+    StressScalars {
+        p: (t[0][0] + t[1][1] + t[2][2]) / 3.0,
+        tau: -t[0][1],
+        n1: t[0][0] - t[1][1],
+        n2: t[1][1] - t[2][2],
+    }
+}
+
+/// The stress analyzer.
+pub struct Stress {
+    rate: f64,
+    volume: f64,
+    diameter: f64,
+    rho: f64,
+    well: f64,
+    last: Option<(f64, FrameEnergy)>,
+    summary: Option<String>,
+}
+
+impl Stress {
+    /// A new analyzer.
+    pub fn new() -> Self {
+        Self {
+            rate: 0.0,
+            volume: 0.0,
+            diameter: 1.0,
+            rho: 0.0,
+            well: 0.0,
+            last: None,
+            summary: None,
+        }
+    }
+}
+
+impl Default for Stress {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+fn parts(s: &StressParts) -> [(&'static str, &Tensor); 5] {
+    [
+        ("kinetic", &s.kinetic),
+        ("normal", &s.normal),
+        ("tangential", &s.tangential),
+        ("cohesion_contact", &s.cohesion_contact),
+        ("cohesion_gap", &s.cohesion_gap),
+    ]
+}
+
+impl Analyzer for Stress {
+    fn name(&self) -> &'static str {
+        "stress"
+    }
+
+    fn start(&mut self, run: &RunInfo) -> Result<(), AnalyzerError> {
+        self.rate = run.domain.shear_rate();
+        self.volume = run.domain.volume();
+        self.diameter = run.diameter();
+        let m_r = run.require("stress", "m_r")?;
+        self.rho = 2.0 * m_r / (PI / 6.0 * self.diameter.powi(3));
+        // Φ_vdW = Ha0 m_r v_f²/2 (ch2 §3; Ha0 is Ha_γ̇ with v_f = γ̇ D in sheared scenes).
+        let ha = run.param("Ha0").unwrap_or(0.0);
+        let v = run.param("v_f_ref").unwrap_or(0.0);
+        self.well = ha * 0.5 * m_r * v * v;
+        self.last = None;
+        Ok(())
+    }
+
+    fn compute(&mut self, ctx: &FrameCtx<'_>) -> Result<Vec<Output>, AnalyzerError> {
+        let Some(fs) = ctx.frame.stress.as_ref() else {
+            return Err(AnalyzerError::Frame {
+                analyzer: "stress",
+                message: "the frame carries no stress; run the scene with [output] stress = true"
+                    .into(),
+            });
+        };
+        let total = scalars(&fs.stress.total());
+        let mu = if total.p > 0.0 {
+            total.tau / total.p
+        } else {
+            f64::NAN
+        };
+        let inertial = if total.p > 0.0 {
+            self.rate.abs() * self.diameter * (self.rho / total.p).sqrt()
+        } else {
+            f64::NAN
+        };
+        let sigma_star = if self.well > 0.0 {
+            total.tau * self.diameter.powi(3) / self.well
+        } else {
+            f64::NAN
+        };
+        let e = fs.energy;
+        let t = ctx.header.time;
+        let (diss_rate, work_rate) = match self.last {
+            Some((t0, e0)) if t > t0 => (
+                (e.dashpot + e.friction - e0.dashpot - e0.friction) / (t - t0),
+                (e.shear_work - e0.shear_work) / (t - t0),
+            ),
+            _ => (f64::NAN, f64::NAN),
+        };
+        self.last = Some((t, e));
+        let heating = total.tau * self.rate * self.volume;
+        self.summary = Some(format!(
+            "P = {:.4e}, tau = {:.4e}, mu = {mu:.4}, I = {inertial:.4}, heating {heating:.4e} vs dissipation {diss_rate:.4e} W",
+            total.p, total.tau
+        ));
+        let mut table = Table::new()
+            .f64("time", vec![t])
+            .f64("strain", vec![t * self.rate])
+            .f64("P", vec![total.p])
+            .f64("tau", vec![total.tau])
+            .f64("mu", vec![mu])
+            .f64("N1", vec![total.n1])
+            .f64("N2", vec![total.n2])
+            .f64("I", vec![inertial])
+            .f64("sigma_star", vec![sigma_star]);
+        for (name, part) in parts(&fs.stress) {
+            let s = scalars(part);
+            table = table
+                .f64(&format!("P_{name}"), vec![s.p])
+                .f64(&format!("tau_{name}"), vec![s.tau]);
+        }
+        let out = table
+            .f64("heating_rate", vec![heating])
+            .f64("dissipation_rate", vec![diss_rate])
+            .f64("shear_work_rate", vec![work_rate])
+            .f64("shear_work", vec![e.shear_work])
+            .f64("dissipated_dashpot", vec![e.dashpot])
+            .f64("dissipated_friction", vec![e.friction])
+            .f64("kinetic_peculiar", vec![e.kinetic_peculiar])
+            .f64("cohesive_energy", vec![e.cohesive])
+            .output("stress", ctx.header)?;
+        Ok(vec![out])
+    }
+
+    fn summary(&self) -> Option<String> {
+        self.summary.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scalars_of_a_simple_shear_stress() {
+        // Isotropic pressure 2 plus a shear stress 0.5 (P_xy = −0.5 for u_x = γ̇ y).
+        let t = [[2.0, -0.5, 0.0], [-0.5, 2.0, 0.0], [0.0, 0.0, 2.0]];
+        let s = scalars(&t);
+        assert_eq!((s.p, s.tau, s.n1, s.n2), (2.0, 0.5, 0.0, 0.0));
+    }
+}

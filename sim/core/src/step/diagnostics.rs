@@ -1,0 +1,116 @@
+//! What only the step knows, computed on request: the virial (stress) split by effect kind and
+//! cumulative energy counters (ch4 §2.1 stress, §1.5 energy budget).
+//!
+//! Stress (ch4 §2.1, the full tensor): P_ab = (1/V) [Σ_i m_i v'_ia v'_ib + Σ_{i<j} r_a F_b],
+//! r = x_i − x_j (nearest image, Lees-Edwards included) and F the pair force on i. The pair sum is
+//! split into normal contact (spring + dashpot), tangential, cohesion in contact and cohesion
+//! across a gap. Sums run sequentially in list order, so they do not depend on the thread count.
+//!
+//! Energy counters, integrated over the steps with the forces of each step's evaluation:
+//! - shear work: Σ_pairs J F_i,x Δt (J the streaming jump of the image, the only pairs through
+//!   which the sliding boundary does work) plus the kinetic energy a particle gains when its
+//!   velocity jumps by J on crossing the boundary; with the pair energies and the dissipation it
+//!   closes dE = W − D_dashpot − D_friction to the integration error;
+//! - dashpot dissipation: −Σ b v_n² Δt ≥ 0;
+//! - tangential work: Σ F_t·v_t Δt; frictional dissipation is its negative minus the energy
+//!   stored in the tangential springs now.
+
+use super::pair_kernel::PairDiag;
+use crate::domain::PeriodicBox;
+use crate::state::{Particles, Vec3};
+
+/// A 3×3 tensor, row-major [a][b].
+pub type Tensor = [[f64; 3]; 3];
+
+/// The virial split by kind, divided by the volume: each part is a stress [Pa].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StressParts {
+    /// Kinetic part (1/V) Σ m v'_a v'_b with the peculiar velocity.
+    pub kinetic: Tensor,
+    /// Normal contact (spring + dashpot).
+    pub normal: Tensor,
+    /// Tangential (friction).
+    pub tangential: Tensor,
+    /// Cohesion of touching pairs.
+    pub cohesion_contact: Tensor,
+    /// Cohesion across a gap (inside the cutoff).
+    pub cohesion_gap: Tensor,
+}
+
+impl StressParts {
+    /// Sum of all parts [Pa].
+    pub fn total(&self) -> Tensor {
+        let mut t = [[0.0; 3]; 3];
+        for part in [
+            &self.kinetic,
+            &self.normal,
+            &self.tangential,
+            &self.cohesion_contact,
+            &self.cohesion_gap,
+        ] {
+            for a in 0..3 {
+                for b in 0..3 {
+                    t[a][b] += part[a][b];
+                }
+            }
+        }
+        t
+    }
+}
+
+/// Cumulative energies since diagnostics were switched on [J].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EnergyCounters {
+    /// Work done by the sliding boundary (pairs across it and velocity jumps).
+    pub shear_work: f64,
+    /// Energy dissipated by the normal dashpots (≥ 0).
+    pub dashpot: f64,
+    /// Work of the tangential forces on the relative surface motion (≤ 0 when dissipative).
+    pub tangential_work: f64,
+}
+
+fn outer(t: &mut Tensor, r: &Vec3, f: &Vec3, w: f64) {
+    for a in 0..3 {
+        for b in 0..3 {
+            t[a][b] += w * r[a] * f[b];
+        }
+    }
+}
+
+/// The stress of the current state from the per-pair diagnostics of its evaluation.
+pub fn stress(p: &Particles, domain: &PeriodicBox, diag: &[PairDiag]) -> StressParts {
+    let inv_v = 1.0 / domain.volume();
+    let mut s = StressParts::default();
+    for ((x, v), m) in p.pos.iter().zip(&p.vel).zip(&p.mass) {
+        let c = domain.peculiar(x, v);
+        outer(&mut s.kinetic, &c, &c, m * inv_v);
+    }
+    for d in diag {
+        outer(&mut s.normal, &d.r, &d.f_normal, inv_v);
+        outer(&mut s.tangential, &d.r, &d.f_tangential, inv_v);
+        let coh = if d.touching {
+            &mut s.cohesion_contact
+        } else {
+            &mut s.cohesion_gap
+        };
+        outer(coh, &d.r, &d.f_cohesion, inv_v);
+    }
+    s
+}
+
+impl EnergyCounters {
+    /// Adds one step of length `dt` with the per-pair diagnostics of its force evaluation.
+    pub fn add_pairs(&mut self, diag: &[PairDiag], dt: f64) {
+        let (mut w, mut d, mut t) = (0.0, 0.0, 0.0);
+        for q in diag {
+            if q.jump != 0.0 {
+                w += q.jump * (q.f_normal.x + q.f_tangential.x + q.f_cohesion.x);
+            }
+            d -= q.p_dashpot;
+            t += q.p_tangential;
+        }
+        self.shear_work += w * dt;
+        self.dashpot += d * dt;
+        self.tangential_work += t * dt;
+    }
+}

@@ -1,0 +1,244 @@
+//! Lees-Edwards homogeneous shear (ch4 §1.5): image geometry in the step, conservation, the
+//! energy budget and the stress the step publishes.
+
+use grains_core::scene::Scene;
+use grains_core::state::Vec3;
+use grains_core::step::World;
+
+fn scene(n: usize, phi: f64, rate: f64, strain: f64, extra: &str) -> String {
+    format!(
+        r#"
+seed = 7
+[domain]
+solid_fraction = {phi}
+[particles]
+count = {n}
+diameter = 1.0
+density = 1.0
+[initial]
+placement = "fcc"
+temperature = 0.01
+[effects.contact]
+model = "lsd"
+stiffness = 1.0e5
+restitution = 0.7
+{extra}
+[shear]
+rate = {rate}
+strain = {strain}
+[output]
+stress = true
+"#
+    )
+}
+
+fn peculiar_momentum(w: &World) -> Vec3 {
+    let p = &w.particles;
+    p.pos
+        .iter()
+        .zip(&p.vel)
+        .zip(&p.mass)
+        .map(|((x, v), m)| w.domain.peculiar(x, v) * *m)
+        .sum()
+}
+
+#[test]
+fn a_lone_particle_crossing_the_sliding_boundary_keeps_its_peculiar_velocity() {
+    let text = r#"
+[domain]
+box = [6.0, 6.0, 6.0]
+[particles]
+count = 1
+diameter = 1.0
+density = 1.0
+[initial]
+temperature = 0.0
+[reference]
+speed = 1.0
+[effects.contact]
+model = "lsd"
+stiffness = 1.0e4
+restitution = 0.9
+[shear]
+rate = 0.5
+strain = 10.0
+profile = false
+"#;
+    let mut b = Scene::parse("lone.toml", text).unwrap().build().unwrap();
+    let w = &mut b.world;
+    w.particles.pos[0] = Vec3::new(3.0, 5.5, 3.0);
+    w.particles.vel[0] = Vec3::new(0.3 + w.domain.streaming(5.5), 2.0, -0.1);
+    let dt = b.stepper.dt;
+    let rate = w.domain.shear_rate();
+    let l_y = w.domain.lengths().y;
+    let mut crossings = 0;
+    for _ in 0..b.steps {
+        let (y0, v0) = (w.particles.pos[0].y, w.particles.vel[0]);
+        let c0 = w.domain.peculiar(&w.particles.pos[0], &v0);
+        b.stepper.step(w, &mut ()).unwrap();
+        let (x, v) = (w.particles.pos[0], w.particles.vel[0]);
+        let crossed = x.y < y0;
+        crossings += crossed as usize;
+        // The lab v_x jumps by −γ̇ L_y on crossing and is constant otherwise; the peculiar
+        // velocity changes only by the free-flight term −γ̇ v_y Δt, crossing or not.
+        let jump = if crossed { -rate * l_y } else { 0.0 };
+        assert!((v.x - v0.x - jump).abs() < 1e-12, "v_x {} -> {}", v0.x, v.x);
+        let c = w.domain.peculiar(&x, &v);
+        assert!(
+            (c.x - c0.x + rate * v.y * dt).abs() < 1e-12 && c.y == c0.y && c.z == c0.z,
+            "peculiar velocity {c0:?} -> {c:?} (crossed: {crossed})"
+        );
+        let l = w.domain.lengths();
+        assert!((0.0..l.x).contains(&x.x) && (0.0..l.y).contains(&x.y));
+    }
+    assert!(crossings >= 3, "crossed {crossings} times");
+}
+
+#[test]
+fn dense_shear_conserves_peculiar_momentum_and_every_particle_over_strain_100() {
+    let text = scene(400, 0.45, 1.0, 100.0, "").replace("stiffness = 1.0e5", "stiffness = 1.0e4");
+    let mut b = Scene::parse("dense.toml", &text).unwrap().build().unwrap();
+    let p0 = peculiar_momentum(&b.world);
+    let scale: f64 = b.world.particles.mass.iter().sum::<f64>() * b.world.domain.lengths().y * 1.0;
+    let n = b.world.particles.len();
+    let mut worst: f64 = 0.0;
+    for s in 0..b.steps {
+        b.stepper.step(&mut b.world, &mut ()).unwrap();
+        if s % 1000 == 0 {
+            worst = worst.max((peculiar_momentum(&b.world) - p0).norm() / scale);
+        }
+    }
+    let w = &b.world;
+    assert!(worst < 1e-12, "peculiar momentum drift {worst:e} of M γ̇ L");
+    let l = w.domain.lengths();
+    assert_eq!(w.particles.len(), n);
+    let mut ids = w.particles.id.clone();
+    ids.sort_unstable();
+    ids.dedup();
+    assert_eq!(ids.len(), n, "ids unique");
+    for x in &w.particles.pos {
+        assert!(
+            (0.0..l.x).contains(&x.x) && (0.0..l.y).contains(&x.y) && (0.0..l.z).contains(&x.z)
+        );
+    }
+    let strain = w.time * w.domain.shear_rate();
+    println!("strain {strain:.2}, peculiar momentum drift {worst:.2e} M γ̇ L");
+    assert!(strain >= 100.0);
+}
+
+#[test]
+fn energy_counters_close_the_budget_with_friction_and_cohesion() {
+    let extra = r#"
+[effects.friction]
+model = "tangential_spring"
+mu = 0.5
+[effects.cohesion]
+model = "vdw_well"
+well = "offset"
+ha0 = 1.0
+d0_ratio = 100.0
+cutoff = 10.0
+"#;
+    let text = scene(500, 0.5, 1.0, 4.0, extra);
+    let mut b = Scene::parse("budget.toml", &text).unwrap().build().unwrap();
+    b.stepper.ensure_primed(&b.world);
+    let e0 = b.stepper.energy(&b.world);
+    let t_u = b
+        .stepper
+        .kernel()
+        .energy(&b.world.particles, &b.world.domain)
+        .tangential;
+    for _ in 0..b.steps {
+        b.stepper.step(&mut b.world, &mut ()).unwrap();
+    }
+    let e1 = b.stepper.energy(&b.world);
+    let c = *b.stepper.counters().unwrap();
+    let t_u1 = b
+        .stepper
+        .kernel()
+        .energy(&b.world.particles, &b.world.domain)
+        .tangential;
+    let friction = -c.tangential_work - (t_u1 - t_u);
+    let residual = (e1 - e0) - (c.shear_work - c.dashpot - friction);
+    println!(
+        "dE {:.5e}, W {:.5e}, D_dashpot {:.5e}, D_friction {:.5e}, residual {:.3e} ({:.2e} of W)",
+        e1 - e0,
+        c.shear_work,
+        c.dashpot,
+        friction,
+        residual,
+        residual / c.shear_work
+    );
+    assert!(c.shear_work > 0.0 && c.dashpot > 0.0 && friction > 0.0);
+    assert!(
+        residual.abs() < 2e-3 * c.shear_work,
+        "budget residual {residual:e}"
+    );
+}
+
+/// Steady averages of a smooth non-cohesive shear run and their standard errors (from 10
+/// blocks): (τ/(ρD²γ̇²), T/(γ̇D)², P/(ρD²γ̇²)) with τ = −P_xy, after `warm` strain.
+fn bagnold_run(n: usize, rate: f64, k: f64, warm: f64, strain: f64, seed: u64) -> [(f64, f64); 3] {
+    let text = scene(n, 0.5, rate, strain, "")
+        .replace("stiffness = 1.0e5", &format!("stiffness = {k:e}"))
+        .replace("seed = 7", &format!("seed = {seed}"));
+    let mut b = Scene::parse("bagnold.toml", &text)
+        .unwrap()
+        .build()
+        .unwrap();
+    let every = ((0.05 / (rate * b.stepper.dt)) as u64).max(1);
+    let rho = b.world.particles.mass[0] / (std::f64::consts::PI / 6.0);
+    let s2 = rho * rate * rate;
+    let mut samples: Vec<[f64; 3]> = Vec::new();
+    for s in 0..b.steps {
+        b.stepper.step(&mut b.world, &mut ()).unwrap();
+        if b.world.time * rate >= warm && s % every == 0 {
+            let st = b.stepper.stress(&b.world).unwrap().total();
+            let w = &b.world;
+            let t = w
+                .particles
+                .pos
+                .iter()
+                .zip(&w.particles.vel)
+                .map(|(x, v)| w.domain.peculiar(x, v).norm_squared())
+                .sum::<f64>()
+                / (3.0 * w.particles.len() as f64);
+            samples.push([
+                -st[0][1] / s2,
+                t / (rate * rate),
+                (st[0][0] + st[1][1] + st[2][2]) / 3.0 / s2,
+            ]);
+        }
+    }
+    let blocks = 10;
+    let per = samples.len() / blocks;
+    std::array::from_fn(|k| {
+        let means: Vec<f64> = samples
+            .chunks(per)
+            .take(blocks)
+            .map(|c| c.iter().map(|x| x[k]).sum::<f64>() / c.len() as f64)
+            .collect();
+        let m = means.iter().sum::<f64>() / blocks as f64;
+        let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (blocks - 1) as f64;
+        (m, (var / blocks as f64).sqrt())
+    })
+}
+
+#[test]
+fn bagnold_scaling_holds_between_shear_rates_a_factor_4_apart() {
+    // Fixed stiffness, γ̇ and γ̇/4: k* = k/(ρ D³ γ̇²) = 1e5 and 1.6e6 (stiff limit, ch4 §2.1).
+    // 500 spheres over strain 20 scatter by about 3 % between seeds, so this small version
+    // asserts agreement within 3 standard errors (block averages) and at most 10 %; the 5 %
+    // criterion is checked at full size (README, `grains sweep`).
+    let fast = bagnold_run(500, 1.0, 1e5, 5.0, 25.0, 3);
+    let slow = bagnold_run(500, 0.25, 1e5, 5.0, 25.0, 3);
+    println!("tau*, T*, P* (mean, s.e.): fast {fast:?}, slow {slow:?}");
+    for k in 0..3 {
+        let ((a, sa), (b, sb)) = (fast[k], slow[k]);
+        let d = (a - b).abs();
+        assert!(
+            d < 3.0 * (sa * sa + sb * sb).sqrt() && d < 0.1 * b,
+            "quantity {k}: {a} ± {sa} vs {b} ± {sb}"
+        );
+    }
+}
