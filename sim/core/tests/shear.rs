@@ -63,6 +63,8 @@ restitution = 0.9
 rate = 0.5
 strain = 10.0
 profile = false
+[output]
+stress = false
 "#;
     let mut b = Scene::parse("lone.toml", text).unwrap().build().unwrap();
     let w = &mut b.world;

@@ -32,8 +32,19 @@ pub(super) fn half_kick(p: &mut Particles, f: &Forces, dt: f64, torques: bool) {
 
 /// x += v Δt, wrapped into the box. In a sheared box a particle crossing the sliding boundary
 /// also has its v_x shifted by the streaming jump; returns the kinetic energy those jumps added
-/// [J] (summed in index order; 0 without shear).
-pub(super) fn drift(p: &mut Particles, domain: &PeriodicBox, dt: f64) -> f64 {
+/// [J] when `count` asks for it (summed in index order, so sequential; 0 otherwise).
+pub(super) fn drift(p: &mut Particles, domain: &PeriodicBox, dt: f64, count: bool) -> f64 {
+    if domain.is_sheared() && !count {
+        p.pos
+            .par_iter_mut()
+            .zip(p.vel.par_iter_mut())
+            .with_min_len(4096)
+            .for_each(|(x, v)| {
+                *x += *v * dt;
+                domain.wrap_moving(x, v);
+            });
+        return 0.0;
+    }
     if domain.is_sheared() {
         let mut gained = 0.0;
         for ((x, v), m) in p.pos.iter_mut().zip(p.vel.iter_mut()).zip(&p.mass) {

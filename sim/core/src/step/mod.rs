@@ -228,7 +228,12 @@ impl Stepper {
         let t1 = Instant::now();
         // The sliding images are where they are at t + Δt (ch4 §1.5).
         world.domain.set_time(world.time + dt);
-        let crossing = integrate::drift(&mut world.particles, &world.domain, dt);
+        let crossing = integrate::drift(
+            &mut world.particles,
+            &world.domain,
+            dt,
+            self.counters.is_some(),
+        );
         let predict = self.dashpot == DashpotVelocity::Predicted;
         if predict {
             self.old.force.clone_from(&self.forces.force);
