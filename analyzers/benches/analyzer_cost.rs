@@ -1,7 +1,8 @@
 //! Analyzer cost per frame for the ch3 moderately dilute box at full size (N = 20146, φ = 0.0844,
 //! softened to k* = 3e5 as the small scenes are) beside the simulation's cost per frame
 //! interval (500 steps, the small scenes' cadence), all in one process so one run gives the
-//! ratios: `analyzer_cost/<what>`.
+//! ratios: `analyzer_cost/<what>`. `twopoint` runs on the same frame with its per-kind forces
+//! and contact list, at r_max = 8 D and L/2, beside `pairs` (the pair count and g(r) to 8 D).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use grains_analyzers::analyzer::{Analyzer, FrameCtx, RunInfo};
@@ -44,6 +45,9 @@ fn bench(c: &mut Criterion) {
             }
         })
     });
+    // The frame with its forces by kind and contact list, as a run publishes it for twopoint.
+    b.publish_forces();
+    b.stepper.step(&mut b.world, &mut ()).unwrap();
     let p = &b.world.particles;
     let frame = Frame {
         stress: None,
@@ -53,7 +57,8 @@ fn bench(c: &mut Criterion) {
         pos: p.pos.clone(),
         vel: p.vel.clone(),
         omega: p.omega.clone(),
-        forces: None,
+        forces: b.stepper.forces().by_kind.clone(),
+        pairs: b.stepper.pair_forces(),
     };
     let header = Header {
         run_id: "bench".into(),
@@ -63,15 +68,30 @@ fn bench(c: &mut Criterion) {
         time: b.world.time,
         wall_time: 0.0,
     };
-    for name in ["cooling", "clusters", "pairs"] {
-        let mut a: Box<dyn Analyzer> = build(name, &Options::default()).unwrap().remove(0);
+    let half = Options {
+        r_max: 25.0,
+        dr: 0.1,
+        ..Options::default()
+    };
+    let r8 = Options {
+        dr: 0.1,
+        ..Options::default()
+    };
+    for (label, name, o) in [
+        ("cooling", "cooling", Options::default()),
+        ("clusters", "clusters", Options::default()),
+        ("pairs", "pairs", Options::default()),
+        ("twopoint_r8", "twopoint", r8),
+        ("twopoint_half_box", "twopoint", half),
+    ] {
+        let mut a: Box<dyn Analyzer> = build(name, &o).unwrap().remove(0);
         a.start(&info).unwrap();
         let ctx = FrameCtx {
             header: &header,
             frame: &frame,
             run: &info,
         };
-        g.bench_function(name, |bch| bch.iter(|| a.compute(&ctx).unwrap()));
+        g.bench_function(label, |bch| bch.iter(|| a.compute(&ctx).unwrap()));
     }
     g.finish();
 }

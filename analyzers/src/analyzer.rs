@@ -109,6 +109,9 @@ impl RunInfo {
 pub struct Needs {
     /// Contact events (`events/contacts`), delivered before the frame that closes their interval.
     pub contacts: bool,
+    /// Per-kind forces and the contact list with pair forces in every frame (the run publishes
+    /// them with `grains run --forces`, `[output] forces`, or when it launches the analyzer).
+    pub forces: bool,
 }
 
 /// One frame as the analyzer sees it.

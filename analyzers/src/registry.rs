@@ -3,8 +3,13 @@
 
 use crate::analyzer::{Analyzer, AnalyzerError};
 use crate::analyzers::{
-    anisotropy::Anisotropy, clusters::Clusters, cooling::Cooling, pairs::Pairs, stress::Stress,
+    anisotropy::Anisotropy,
+    clusters::Clusters,
+    cooling::Cooling,
+    pairs::Pairs,
+    stress::Stress,
     temperature::Temperature,
+    twopoint::{TwoPoint, TwoPointOptions},
 };
 
 /// Options shared by the analyzers (each reads the ones it uses).
@@ -35,6 +40,22 @@ pub struct Options {
     /// many times (8·4^level bins, 0..=5).
     #[arg(long)]
     pub octahedron_level: Option<u32>,
+    /// twopoint: half-width and spacing of the cos² test functions of the budgets, in diameters.
+    #[arg(long, default_value_t = 0.25)]
+    pub node_width: f64,
+    /// twopoint: also split ⟨A'w'⟩ into source and sink (Heaviside, a second pair pass).
+    #[arg(long)]
+    pub source_sink: bool,
+    /// twopoint: Cartesian cells per side of the separation torus (all pairs, O(N²); 0: off).
+    #[arg(long, default_value_t = 0)]
+    pub torus_cells: usize,
+    /// twopoint: axis of the cylindrical (r_par, r_perp) bins (x, y or z; default: off).
+    #[arg(long, value_parser = ["x", "y", "z"])]
+    pub axis: Option<String>,
+    /// twopoint: a channel the run does not measure, reported as its integral plus the budget
+    /// residual (as ch8 infers the collisional term).
+    #[arg(long, value_parser = crate::analyzers::twopoint::inputs::CHANNELS)]
+    pub infer: Option<String>,
 }
 
 impl Default for Options {
@@ -47,6 +68,11 @@ impl Default for Options {
             recontact_window: 50.0,
             steady_window: 20,
             octahedron_level: None,
+            node_width: 0.25,
+            source_sink: false,
+            torus_cells: 0,
+            axis: None,
+            infer: None,
         }
     }
 }
@@ -99,6 +125,30 @@ pub const ANALYZERS: &[Entry] = &[
                 o.contact_tol,
                 o.octahedron_level,
             )?))
+        },
+    },
+    Entry {
+        name: "twopoint",
+        summary:
+            "pair density, w and A moments by force channel, weak-form budgets with residuals (ch7)",
+        build: |o| {
+            Ok(Box::new(TwoPoint::new(TwoPointOptions {
+                r_max: o.r_max,
+                dr: o.dr,
+                node_width: o.node_width,
+                source_sink: o.source_sink,
+                torus_cells: o.torus_cells,
+                axis: o.axis.as_deref().map(|a| match a {
+                    "x" => 0,
+                    "y" => 1,
+                    _ => 2,
+                }),
+                infer: o.infer.as_deref().and_then(|c| {
+                    crate::analyzers::twopoint::inputs::CHANNELS
+                        .iter()
+                        .position(|x| *x == c)
+                }),
+            })?))
         },
     },
 ];

@@ -1,9 +1,8 @@
 //! Where messages come from: the live bus (one lossy or lossless subscription to the run's
 //! streams) or a recorded MCAP file (read in file order, up to its last complete chunk).
 
-use anyhow::Context;
 use grains_stream::bus::{Bus, BusError, Delivery, Inlet, Received};
-use grains_stream::codec::{decode, Message};
+use grains_stream::codec::Message;
 use grains_stream::topic::TopicPattern;
 use std::path::Path;
 use std::time::Duration;
@@ -30,26 +29,7 @@ impl LiveSource {
     }
 }
 
-/// Every grains message of an MCAP file, in file order (a file without summary is read up to
-/// its last complete chunk, as a crashed recording is).
+/// Every grains message of an MCAP file, in file order (see [`grains_stream::recorded`]).
 pub fn read_mcap(path: &Path) -> anyhow::Result<Vec<Message>> {
-    let buf = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    let opts = enumset::EnumSet::only(mcap::read::Options::IgnoreEndMagic);
-    let stream = mcap::MessageStream::new_with_options(&buf, opts)
-        .with_context(|| format!("{} is not an MCAP file", path.display()))?;
-    let mut out = Vec::new();
-    for m in stream {
-        match m {
-            Ok(m) => {
-                out.push(decode(&m.data).with_context(|| {
-                    format!("{}: message on {}", path.display(), m.channel.topic)
-                })?)
-            }
-            Err(e) => {
-                tracing::warn!("{}: stopped at {e} (truncated recording?)", path.display());
-                break;
-            }
-        }
-    }
-    Ok(out)
+    Ok(grains_stream::recorded::read_mcap(path)?)
 }

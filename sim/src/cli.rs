@@ -204,9 +204,19 @@ pub struct PublishArgs {
     /// Start `grains-record` writing into this directory.
     #[arg(long)]
     pub record: Option<PathBuf>,
-    /// Start `grains-view` (Rerun) next to the run.
+    /// Frames carry each particle's force by kind and the contact list with pair forces (what
+    /// the two-point analyzer needs; on by itself when `--analyze` names such an analyzer).
+    #[arg(long)]
+    pub forces: bool,
+    /// Start `grains-view` next to the run, spawning a local Rerun viewer.
     #[arg(long)]
     pub view: bool,
+    /// Start `grains-view` next to the run, writing the Rerun recording to this .rrd file.
+    #[arg(long, value_name = "FILE.rrd", conflicts_with = "view_connect")]
+    pub view_save: Option<PathBuf>,
+    /// Start `grains-view` next to the run, streaming to the Rerun viewer at this URL.
+    #[arg(long, value_name = "URL")]
+    pub view_connect: Option<String>,
 }
 
 /// `grains resume`.

@@ -131,7 +131,10 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
         time0,
         &particles::encode_with(
             &b.world.particles,
-            None,
+            b.forces
+                .then(|| b.stepper.forces().by_kind.as_ref())
+                .flatten(),
+            frame_pairs(b).as_deref(),
             frame_stress(b, tangential0).as_ref(),
         )?,
     )?;
@@ -303,6 +306,11 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
     Ok(status)
 }
 
+/// The contact list with pair forces of the current state (None unless asked for).
+fn frame_pairs(b: &Built) -> Option<Vec<grains_core::step::PairForce>> {
+    b.contacts.then(|| b.stepper.pair_forces()).flatten()
+}
+
 /// The step's stress and energies of the current state (None unless the scene asked).
 fn frame_stress(b: &Built, tangential0: f64) -> Option<FrameStress> {
     let stress = b.stepper.stress(&b.world)?;
@@ -353,7 +361,10 @@ fn publish_frame(
         time,
         &particles::encode_with(
             &b.world.particles,
-            b.stepper.forces().by_kind.as_ref(),
+            b.forces
+                .then(|| b.stepper.forces().by_kind.as_ref())
+                .flatten(),
+            frame_pairs(b).as_deref(),
             frame_stress(b, tangential0).as_ref(),
         )?,
     )?;
@@ -398,6 +409,9 @@ pub fn publish_and_run(
     steps: u64,
     every: u64,
 ) -> anyhow::Result<std::process::ExitCode> {
+    if publish.forces || crate::cmd::children::analyzers_need_forces(&publish.analyze)? {
+        b.publish_forces();
+    }
     let bus = publish.bus.open(grains_stream::args::Role::Publisher)?;
     let mut out = Outlet::new(&*bus, &run_id);
     out.declare_run_streams()?;

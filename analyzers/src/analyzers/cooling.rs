@@ -87,7 +87,10 @@ impl Analyzer for Cooling {
     }
 
     fn needs(&self) -> Needs {
-        Needs { contacts: true }
+        Needs {
+            contacts: true,
+            ..Needs::default()
+        }
     }
 
     fn start(&mut self, run: &RunInfo) -> Result<(), AnalyzerError> {

@@ -7,3 +7,4 @@ pub mod cooling;
 pub mod pairs;
 pub mod stress;
 pub mod temperature;
+pub mod twopoint;

@@ -27,6 +27,10 @@ struct Args {
     /// List the analyzers and exit.
     #[arg(long)]
     list: bool,
+    /// Print what the named analyzers need in the frames besides particles (`contacts`,
+    /// `forces`), one word per line, and exit (`grains run --analyze` asks this).
+    #[arg(long)]
+    needs: bool,
     /// Run id to follow, or `*` for every run on the bus.
     #[arg(long, default_value = "*")]
     run: String,
@@ -201,6 +205,26 @@ fn main() -> ExitCode {
         } else {
             eprintln!("error: name at least one analyzer");
             ExitCode::from(2)
+        };
+    }
+    if a.needs {
+        return match grains_analyzers::registry::build(&a.names, &a.options) {
+            Ok(list) => {
+                let needs = |f: fn(&grains_analyzers::analyzer::Needs) -> bool| {
+                    list.iter().any(|x| f(&x.needs()))
+                };
+                if needs(|n| n.contacts) {
+                    println!("contacts");
+                }
+                if needs(|n| n.forces) {
+                    println!("forces");
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(2)
+            }
         };
     }
     let mut h = match Harness::new(&a.names, a.options.clone(), a.out.clone()) {

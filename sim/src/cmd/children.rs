@@ -23,6 +23,29 @@ pub fn sibling(name: &str) -> anyhow::Result<std::path::PathBuf> {
     Ok(p)
 }
 
+/// Whether any of the analyzers `names` needs per-kind forces in the frames (asked of
+/// `grains-analyze --needs`, so the launcher knows no analyzer by name).
+pub fn analyzers_need_forces(names: &[String]) -> anyhow::Result<bool> {
+    if names.is_empty() {
+        return Ok(false);
+    }
+    let out = Command::new(sibling("grains-analyze")?)
+        .arg(names.join(","))
+        .arg("--needs")
+        .output()
+        .context("asking grains-analyze what its analyzers need")?;
+    if !out.status.success() {
+        bail!(
+            "grains-analyze {}: {}",
+            names.join(","),
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+    }
+    Ok(String::from_utf8_lossy(&out.stdout)
+        .split_whitespace()
+        .any(|w| w == "forces"))
+}
+
 /// Starts the requested children and waits for them (and for `--wait-subscribers`) to subscribe.
 pub fn launch(a: &PublishArgs, run_id: &str, out: &mut Outlet<'_>) -> anyhow::Result<Children> {
     let mut kids = Vec::new();
@@ -43,9 +66,15 @@ pub fn launch(a: &PublishArgs, run_id: &str, out: &mut Outlet<'_>) -> anyhow::Re
             .spawn()?;
         kids.push(("grains-record".to_string(), c));
     }
-    if a.view {
+    let sink: Option<Vec<std::ffi::OsString>> = match (&a.view_save, &a.view_connect) {
+        (Some(f), _) => Some(vec!["--save".into(), f.into()]),
+        (None, Some(url)) => Some(vec!["--connect".into(), url.into()]),
+        (None, None) => a.view.then(|| vec!["--spawn".into()]),
+    };
+    if let Some(sink) = sink {
         let c = Command::new(sibling("grains-view")?)
-            .args(["--run", run_id, "--spawn"])
+            .args(["--run", run_id])
+            .args(sink)
             .args(&bus)
             .spawn()?;
         kids.push(("grains-view".to_string(), c));

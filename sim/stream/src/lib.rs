@@ -28,6 +28,7 @@ pub mod args;
 pub mod bus;
 pub mod codec;
 pub mod header;
+pub mod recorded;
 pub mod schema;
 pub mod topic;
 pub mod transport;

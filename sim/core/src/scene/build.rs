@@ -76,6 +76,22 @@ pub struct Built {
     pub stress: bool,
     /// Publish the contact list.
     pub contacts: bool,
+    /// Publish the per-kind force of each particle.
+    pub forces: bool,
+}
+
+impl Built {
+    /// From now on frames carry each particle's force by kind and the contact list with pair
+    /// forces (`[output] forces`, `grains run --forces`, or an analyzer that asks for them).
+    pub fn publish_forces(&mut self) {
+        self.forces = true;
+        self.contacts = true;
+        if !self.stress {
+            self.stress = true;
+            self.stepper.set_diagnostics(true);
+        }
+        self.stepper.split_forces(true);
+    }
 }
 
 /// Radius, mass and species index per particle.
@@ -471,13 +487,15 @@ impl Scene {
             super::shear_rows::add(&mut table, &world, &groups, ts.dt, skin);
         }
         let output = f.output.clone().unwrap_or_default();
-        let contacts = output.contacts.unwrap_or(false);
+        let forces = output.forces.unwrap_or(false);
+        let contacts = output.contacts.unwrap_or(false) || forces;
         let stress = output.stress.unwrap_or(sheared) || contacts;
         let mut stepper = Stepper::new(composed.kernel, composed.body, ts.dt, guard);
         stepper.set_dashpot_velocity(time.dashpot_velocity.unwrap_or_default());
         if stress {
             stepper.set_diagnostics(true);
         }
+        stepper.split_forces(forces);
         let name = f.name.clone().unwrap_or_else(|| {
             std::path::Path::new(&self.path)
                 .file_stem()
@@ -498,6 +516,7 @@ impl Scene {
             equilibration_collisions: done,
             stress,
             contacts,
+            forces,
         })
     }
 

@@ -161,4 +161,8 @@ pub struct OutputSpec {
     /// Publish the contact list (pairs, separation, normal, tangential and cohesive force) with
     /// every frame (default false; turns the stress diagnostics on).
     pub contacts: Option<bool>,
+    /// Publish each particle's force split by kind (contact, cohesion, friction, body) and the
+    /// contact list with every frame, as the two-point analyzer needs (default false; also
+    /// `grains run --forces`, and on when a launched analyzer asks for it).
+    pub forces: Option<bool>,
 }

@@ -17,6 +17,7 @@
 
 use super::pair_kernel::PairDiag;
 use crate::domain::PeriodicBox;
+use crate::neighbours::VerletList;
 use crate::state::{Particles, Vec3};
 
 /// A 3×3 tensor, row-major [a][b].
@@ -67,6 +68,42 @@ pub struct EnergyCounters {
     pub dashpot: f64,
     /// Work of the tangential forces on the relative surface motion (≤ 0 when dissipative).
     pub tangential_work: f64,
+}
+
+/// One interacting pair of the last evaluation: the forces on `i` due to `j` by kind [N] (the
+/// forces on `j` are their negatives). The contact list that analyzers use to separate the
+/// direct pair interaction from third-particle effects (ch7 §7.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairForce {
+    /// First particle (index in the particle arrays).
+    pub i: u32,
+    /// Second particle, > i.
+    pub j: u32,
+    /// Normal contact force (spring + dashpot) on i.
+    pub normal: Vec3,
+    /// Tangential (friction) force on i.
+    pub tangential: Vec3,
+    /// Cohesive force on i.
+    pub cohesion: Vec3,
+}
+
+/// The pairs of `list` with a nonzero force in `diag` (indexed like the list), in list order
+/// (ascending i, then j).
+pub fn pair_forces(list: &VerletList, diag: &[PairDiag]) -> Vec<PairForce> {
+    let zero = Vec3::zeros();
+    list.pi
+        .iter()
+        .zip(&list.pj)
+        .zip(diag)
+        .filter(|(_, d)| d.f_normal != zero || d.f_tangential != zero || d.f_cohesion != zero)
+        .map(|((&i, &j), d)| PairForce {
+            i,
+            j,
+            normal: d.f_normal,
+            tangential: d.f_tangential,
+            cohesion: d.f_cohesion,
+        })
+        .collect()
 }
 
 fn outer(t: &mut Tensor, r: &Vec3, f: &Vec3, w: f64) {

@@ -12,7 +12,7 @@ mod integrate;
 mod pair_kernel;
 mod timers;
 
-pub use diagnostics::{EnergyCounters, StressParts, Tensor};
+pub use diagnostics::{EnergyCounters, PairForce, StressParts, Tensor};
 pub use forces::{Forces, KindForces};
 pub use guard::{EnergyWatch, GuardConfig, Instability, InstabilityKind};
 pub use pair_kernel::{
@@ -150,6 +150,14 @@ impl Stepper {
             d.set_time(world.time);
             diagnostics::stress(&world.particles, &d, self.kernel.diagnostics())
         })
+    }
+
+    /// The interacting pairs of the last evaluation with their forces by kind (None unless
+    /// diagnostics are on).
+    pub fn pair_forces(&self) -> Option<Vec<diagnostics::PairForce>> {
+        self.counters
+            .is_some()
+            .then(|| diagnostics::pair_forces(self.kernel.list(), self.kernel.diagnostics()))
     }
 
     /// The composed pair kernel.

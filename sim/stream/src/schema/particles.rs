@@ -1,12 +1,13 @@
 //! `frame/particles`: one row per particle: id, species, radius, position, velocity, angular
-//! velocity, and (when asked for) the force on it split by effect kind; the step's stress and
-//! energy counters travel in the metadata ([`super::frame_stress`]).
+//! velocity, and (when asked for) the force on it split by effect kind and the contact list with
+//! pair forces ([`super::frame_pairs`]); the step's stress and energy counters travel in the
+//! metadata ([`super::frame_stress`]).
 
 use super::frame_stress::FrameStress;
 use super::{arr_f64, batch, f64_field, f64s, u32s, u64s, SchemaError};
 use arrow::array::{ArrayRef, RecordBatch, UInt32Array, UInt64Array};
 use arrow::datatypes::{DataType, Field};
-use grains_core::step::KindForces;
+use grains_core::step::{KindForces, PairForce};
 use grains_core::{Particles, Vec3};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -34,13 +35,14 @@ fn read_vec(b: &RecordBatch, name: &str) -> Result<Vec<Vec3>, SchemaError> {
 
 /// The frame of `p`; `forces` adds `f_contact_*`, `f_cohesion_*`, `f_friction_*`, `f_body_*`.
 pub fn encode(p: &Particles, forces: Option<&KindForces>) -> Result<RecordBatch, SchemaError> {
-    encode_with(p, forces, None)
+    encode_with(p, forces, None, None)
 }
 
-/// [`encode`] with the step's stress and energies in the metadata.
+/// [`encode`] with the contact list and the step's stress and energies in the metadata.
 pub fn encode_with(
     p: &Particles,
     forces: Option<&KindForces>,
+    pairs: Option<&[PairForce]>,
     stress: Option<&FrameStress>,
 ) -> Result<RecordBatch, SchemaError> {
     let mut cols: Vec<(Field, ArrayRef)> = vec![
@@ -62,6 +64,9 @@ pub fn encode_with(
         vec_cols("f_cohesion", &f.cohesion, &mut cols);
         vec_cols("f_friction", &f.friction, &mut cols);
         vec_cols("f_body", &f.body, &mut cols);
+    }
+    if let Some(pairs) = pairs {
+        super::frame_pairs::encode(p.len(), pairs, &mut cols);
     }
     let mut meta = HashMap::new();
     if let Some(s) = stress {
@@ -87,6 +92,8 @@ pub struct Frame {
     pub omega: Vec<Vec3>,
     /// Per-kind forces, when the frame carries them.
     pub forces: Option<KindForces>,
+    /// The contact list with pair forces (sorted by i, then j), when the frame carries it.
+    pub pairs: Option<Vec<PairForce>>,
     /// The step's stress and energies, when the scene publishes them.
     pub stress: Option<FrameStress>,
 }
@@ -111,6 +118,7 @@ pub fn decode(b: &RecordBatch) -> Result<Frame, SchemaError> {
         vel: read_vec(b, "vel")?,
         omega: read_vec(b, "omega")?,
         forces,
+        pairs: super::frame_pairs::decode(b)?,
         stress: FrameStress::from_metadata(b.schema().metadata())?,
     })
 }
