@@ -140,6 +140,25 @@ impl FrameCtx<'_> {
         d.set_time(self.header.time);
         d
     }
+
+    /// The velocities pair statistics use: the peculiar v' = v − γ̇(y − L_y/2)x̂ in sheared runs
+    /// (ch4 §1.5; relative velocities across the sliding boundary then need no jump), the
+    /// published ones otherwise.
+    pub fn velocities(&self) -> std::borrow::Cow<'_, [Vec3]> {
+        let d = self.domain();
+        if d.is_sheared() {
+            let f = self.frame;
+            std::borrow::Cow::Owned(
+                f.pos
+                    .iter()
+                    .zip(&f.vel)
+                    .map(|(x, v)| d.peculiar(x, v))
+                    .collect(),
+            )
+        } else {
+            std::borrow::Cow::Borrowed(&self.frame.vel)
+        }
+    }
 }
 
 /// An analysis that runs over a stream of frames.

@@ -6,6 +6,7 @@ use crate::analyzers::{
     anisotropy::Anisotropy,
     clusters::Clusters,
     cooling::Cooling,
+    entropy::Entropy,
     pairs::Pairs,
     stress::Stress,
     temperature::Temperature,
@@ -40,6 +41,9 @@ pub struct Options {
     /// many times (8·4^level bins, 0..=5).
     #[arg(long)]
     pub octahedron_level: Option<u32>,
+    /// entropy: random cubic test volumes per size for the sub-volume count entropy (>= 100).
+    #[arg(long, default_value_t = 2500)]
+    pub test_volumes: usize,
     /// twopoint: half-width and spacing of the cos² test functions of the budgets, in diameters.
     #[arg(long, default_value_t = 0.25)]
     pub node_width: f64,
@@ -68,6 +72,7 @@ impl Default for Options {
             recontact_window: 50.0,
             steady_window: 20,
             octahedron_level: None,
+            test_volumes: 2500,
             node_width: 0.25,
             source_sink: false,
             torus_cells: 0,
@@ -126,6 +131,11 @@ pub const ANALYZERS: &[Entry] = &[
                 o.octahedron_level,
             )?))
         },
+    },
+    Entry {
+        name: "entropy",
+        summary: "excess two-body entropy S2(r) from g(r), sub-volume count entropy vs Poisson and binomial (ch4 App. J)",
+        build: |o| Ok(Box::new(Entropy::new(o.r_max, o.dr, o.test_volumes)?)),
     },
     Entry {
         name: "twopoint",

@@ -62,6 +62,9 @@ pub enum Command {
     Topics(TopicsArgs),
     /// Run validation scenes with the analyzers attached and compare with theory (table + PNG).
     Validate(ValidateArgs),
+    /// Run a scene at several values of one key and collect the steady-state stress and
+    /// temperature averages into one table and figure (σ*, μ against Ha_γ̇ and Ha_T, ch4).
+    Sweep(SweepArgs),
     /// What accuracy costs in time: sweep the accuracy knobs, measure error and cost (table + PNG).
     Study(StudyArgs),
     /// grains beside LAMMPS and LIGGGHTS on the same initial state: particle-steps/s and `ratio:`.
@@ -151,6 +154,31 @@ pub struct ValidateArgs {
     pub full: bool,
     /// Output directory for the analyzer tables (Arrow IPC) and the PNG figures.
     #[arg(long, default_value = "validation/cooling")]
+    pub out: PathBuf,
+    /// Publish a frame every this many steps (default: the scene's).
+    #[arg(long)]
+    pub every: Option<u64>,
+    /// Seconds to wait for the analyzers to subscribe.
+    #[arg(long, default_value_t = 30.0)]
+    pub wait_timeout: f64,
+    #[command(flatten)]
+    pub bus: grains_stream::args::BusArgs,
+}
+
+/// `grains sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Scene (embedded name or file).
+    pub scene: PathBuf,
+    /// The key and its values: KEY=LO..HI:N, e.g. effects.cohesion.ha0=1e-2..1e2:9 (geometric
+    /// spacing when LO and HI are positive).
+    #[arg(long)]
+    pub param: String,
+    /// Space the values linearly even when both ends are positive.
+    #[arg(long)]
+    pub linear: bool,
+    /// Output directory: sweep.csv, sweep.png and the analyzer tables.
+    #[arg(long, default_value = "sweep")]
     pub out: PathBuf,
     /// Publish a frame every this many steps (default: the scene's).
     #[arg(long)]

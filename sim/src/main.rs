@@ -38,6 +38,7 @@ fn main() -> ExitCode {
         cli::Command::Echo(a) => cmd::echo::exec(a),
         cli::Command::Topics(a) => cmd::topics::exec(a),
         cli::Command::Validate(a) => cmd::validate::exec(a),
+        cli::Command::Sweep(a) => cmd::sweep::exec(a),
         cli::Command::Study(a) => cmd::study::exec(a),
         cli::Command::Bench(a) => cmd::bench::exec(a),
     };

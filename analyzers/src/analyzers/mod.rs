@@ -4,6 +4,7 @@
 pub mod anisotropy;
 pub mod clusters;
 pub mod cooling;
+pub mod entropy;
 pub mod pairs;
 pub mod stress;
 pub mod temperature;

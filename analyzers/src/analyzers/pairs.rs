@@ -210,7 +210,8 @@ impl Analyzer for Pairs {
 
     fn compute(&mut self, ctx: &FrameCtx<'_>) -> Result<Vec<Output>, AnalyzerError> {
         let f = ctx.frame;
-        let sh = shells(&f.pos, &f.vel, &ctx.domain(), self.r_max, self.dr);
+        let vel = ctx.velocities();
+        let sh = shells(&f.pos, &vel, &ctx.domain(), self.r_max, self.dr);
         let nb = sh.g.len();
         let mid: Vec<f64> = (0..nb)
             .map(|k| 0.5 * (sh.edges[k] + sh.edges[k + 1]))
@@ -225,7 +226,7 @@ impl Analyzer for Pairs {
             })
             .collect();
         let seed = 0x9e37_79b9_7f4a_7c15 ^ ctx.header.seq;
-        let (z, pdf, used) = z_pdf(&f.pos, &f.vel, &ctx.domain(), self.samples, seed, 6.0, 120);
+        let (z, pdf, used) = z_pdf(&f.pos, &vel, &ctx.domain(), self.samples, seed, 6.0, 120);
         let gauss: Vec<f64> = z
             .iter()
             .map(|z| (-0.5 * z * z).exp() / (2.0 * PI).sqrt())

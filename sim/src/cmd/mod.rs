@@ -1,5 +1,6 @@
 //! One file per subcommand; each exposes `exec(args) -> anyhow::Result<ExitCode>`.
 
+pub mod analyzed;
 pub mod bench;
 pub mod children;
 pub mod collide;
@@ -9,6 +10,7 @@ pub mod resume;
 pub mod run;
 pub mod scene;
 pub mod study;
+pub mod sweep;
 pub mod topics;
 pub mod validate;
 

@@ -4,18 +4,14 @@
 //! T/T0 and ⟨Z⟩ against t/τ_Haff as a PNG (ch3 §2.6, §5).
 
 use crate::cli::{ValidateArgs, ValidateCase};
-use crate::cmd::children::{sibling, wait_subscribed};
+use crate::cmd::analyzed::{read_columns, AnalyzedRun};
 use crate::plot::{png, Mark, Panel, Series};
-use crate::runner::{new_run_id, run, stop_flag, RunOptions};
+use crate::runner::stop_flag;
 use anyhow::Context;
-use arrow::array::{Array, Float64Array};
-use arrow::ipc::reader::FileReader;
-use grains_stream::args::Role;
-use grains_stream::bus::Outlet;
 use grains_stream::schema::run_end::Status;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::ExitCode;
 
 const DEFAULT_SCENES: [&str; 4] = [
     "cooling-md-eps0.7-small",
@@ -23,28 +19,6 @@ const DEFAULT_SCENES: [&str; 4] = [
     "cooling-md-eps0.7-ha0.24-small",
     "cooling-md-eps0.7-ha2.4-small",
 ];
-
-/// Float columns of an Arrow IPC file written by `grains-analyze --out`.
-pub fn read_columns(path: &Path) -> anyhow::Result<HashMap<String, Vec<f64>>> {
-    let f = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
-    let r = FileReader::try_new(f, None).with_context(|| format!("reading {}", path.display()))?;
-    let mut cols: HashMap<String, Vec<f64>> = HashMap::new();
-    for b in r {
-        let b = b.with_context(|| format!("reading {}", path.display()))?;
-        for (k, field) in b.schema().fields().iter().enumerate() {
-            let col = b.column(k);
-            let v: Vec<f64> = if let Some(a) = col.as_any().downcast_ref::<Float64Array>() {
-                a.values().to_vec()
-            } else if let Some(a) = col.as_any().downcast_ref::<arrow::array::UInt64Array>() {
-                a.values().iter().map(|&x| x as f64).collect()
-            } else {
-                continue;
-            };
-            cols.entry(field.name().clone()).or_default().extend(v);
-        }
-    }
-    Ok(cols)
-}
 
 fn col<'a>(c: &'a HashMap<String, Vec<f64>>, name: &str) -> anyhow::Result<&'a [f64]> {
     c.get(name)
@@ -77,66 +51,6 @@ fn scene_list(a: &ValidateArgs) -> Vec<PathBuf> {
 }
 
 /// Runs one scene with the analyzers; returns the run id and its status.
-fn run_scene(
-    a: &ValidateArgs,
-    path: &Path,
-    tables: &Path,
-    stop: &std::sync::Arc<std::sync::atomic::AtomicBool>,
-) -> anyhow::Result<(String, String, Status)> {
-    let scene = super::load_scene(Some(path)).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut b = scene.build().map_err(|e| anyhow::anyhow!("{e}"))?;
-    let run_id = new_run_id(&b.name);
-    println!(
-        "\n== {} ({} particles, {} steps, dt {:.4e} s limited by {}), run {run_id}",
-        b.name,
-        b.world.particles.len(),
-        b.steps,
-        b.stepper.dt,
-        b.timestep.limited_by
-    );
-    if let Some(d) = &b.description {
-        println!("   {d}");
-    }
-    for w in &b.table.warnings {
-        println!("   warning: {w}");
-    }
-    let bus = a.bus.open(Role::Publisher)?;
-    let mut out = Outlet::new(&*bus, &run_id);
-    out.declare_run_streams()?;
-    let mut cmd = Command::new(sibling("grains-analyze")?);
-    cmd.args([
-        "cooling,clusters",
-        "--run",
-        &run_id,
-        "--lossless",
-        "--no-publish",
-        "--out",
-    ])
-    .arg(tables)
-    .args(a.bus.to_args(Role::Consumer))
-    .stdout(std::process::Stdio::null());
-    let child = cmd.spawn().context("starting grains-analyze")?;
-    let mut kids = wait_subscribed(
-        vec![("grains-analyze".into(), child)],
-        1,
-        &mut out,
-        a.wait_timeout,
-    )?;
-    let opts = RunOptions {
-        run_id: run_id.clone(),
-        scene_text: scene.text.clone(),
-        steps: b.steps,
-        every: a.every.unwrap_or(b.output_every).max(1),
-        checkpoint_every: 0,
-        checkpoint_file: None,
-        stop: stop.clone(),
-        print: false,
-    };
-    let status = run(&mut b, &mut out, &opts)?;
-    kids.finish();
-    Ok((b.name, run_id, status))
-}
-
 fn report(name: &str, dir: &Path, out: &Path) -> anyhow::Result<()> {
     let c = read_columns(&dir.join("analysis_cooling.arrow"))?;
     let k = read_columns(&dir.join("analysis_clusters.arrow"))?;
@@ -314,9 +228,24 @@ pub fn exec(a: ValidateArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let tables = a.out.join("tables");
     let mut worst = ExitCode::SUCCESS;
-    let stop = stop_flag();
+    let runner = AnalyzedRun {
+        bus: &a.bus,
+        analyzers: "cooling,clusters",
+        analyzer_args: Vec::new(),
+        tables: &tables,
+        every: a.every,
+        wait_timeout: a.wait_timeout,
+        stop: stop_flag(),
+    };
     for path in scene_list(&a) {
-        let (name, run_id, status) = match run_scene(&a, &path, &tables, &stop) {
+        let scene = match super::load_scene(Some(&path)) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return Ok(ExitCode::from(2));
+            }
+        };
+        let (name, run_id, status) = match runner.run(&scene) {
             Ok(r) => r,
             Err(e) => {
                 eprintln!("error: {}: {e:#}", path.display());

@@ -232,17 +232,8 @@ impl Analyzer for TwoPoint {
     fn compute(&mut self, ctx: &FrameCtx<'_>) -> Result<Vec<Output>, AnalyzerError> {
         let f = ctx.frame;
         let domain = ctx.domain();
-        let peculiar: Vec<Vec3>;
         let mut frame_view = f.clone();
-        if domain.is_sheared() {
-            peculiar = f
-                .pos
-                .iter()
-                .zip(&f.vel)
-                .map(|(x, v)| domain.peculiar(x, v))
-                .collect();
-            frame_view.vel = peculiar;
-        }
+        frame_view.vel = ctx.velocities().into_owned();
         let inp = PairInputs::new(&frame_view, self.m_r, self.l_ref)
             .ok_or_else(|| no_forces(&ctx.run.start.run_id))?;
         let half = 0.5 * domain.lengths().min();

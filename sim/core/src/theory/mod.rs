@@ -16,4 +16,5 @@
 
 pub mod cooling;
 pub mod enskog;
+pub mod entropy;
 pub mod population;

@@ -1,0 +1,320 @@
+//! `grains sweep SCENE --param KEY=LO..HI:N`: runs the scene at N values of one scene key
+//! (geometric spacing when both ends are positive, else linear; `--linear` forces linear), each
+//! on the bus with `grains-analyze stress,temperature` attached, and collects the steady-state
+//! averages into one table (CSV), printed, and a PNG: σ* and μ against Ha_γ̇ and against Ha_T
+//! (ch4 §2, Figs. 4.2–4.4). Steady state is the temperature analyzer's verdict (a window whose
+//! drift is within its noise); the averages run from the first steady frame to the end (the
+//! second half of the run when it never settles, with an empty `steady_from_strain`), with the
+//! standard error of 5 blocks.
+
+use crate::cli::SweepArgs;
+use crate::cmd::analyzed::{read_columns, AnalyzedRun};
+use crate::plot::{png, Mark, Panel, Series};
+use crate::runner::stop_flag;
+use anyhow::{bail, Context};
+use grains_core::scene::Scene;
+use grains_stream::schema::run_end::Status;
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::process::ExitCode;
+
+/// A parsed `KEY=LO..HI:N`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepParam {
+    /// Dotted scene key (`effects.cohesion.ha0`).
+    pub key: String,
+    /// The values, in order.
+    pub values: Vec<f64>,
+}
+
+/// Parses `KEY=LO..HI:N` (N ≥ 2; geometric when LO, HI > 0 unless `linear`).
+pub fn parse_param(s: &str, linear: bool) -> anyhow::Result<SweepParam> {
+    let bad = || {
+        anyhow::anyhow!("--param {s}: expected KEY=LO..HI:N, e.g. effects.cohesion.ha0=1e-2..1e2:9")
+    };
+    let (key, range) = s.split_once('=').ok_or_else(bad)?;
+    let (span, n) = range.split_once(':').ok_or_else(bad)?;
+    let (lo, hi) = span.split_once("..").ok_or_else(bad)?;
+    let (lo, hi): (f64, f64) = (
+        lo.trim().parse().map_err(|_| bad())?,
+        hi.trim().parse().map_err(|_| bad())?,
+    );
+    let n: usize = n.trim().parse().map_err(|_| bad())?;
+    if n < 2 || !lo.is_finite() || !hi.is_finite() || key.trim().is_empty() {
+        bail!("--param {s}: N must be ≥ 2 and LO, HI finite");
+    }
+    let geometric = !linear && lo > 0.0 && hi > 0.0;
+    let values = (0..n)
+        .map(|i| {
+            let f = i as f64 / (n - 1) as f64;
+            if geometric {
+                lo * (hi / lo).powf(f)
+            } else {
+                lo + (hi - lo) * f
+            }
+        })
+        .collect();
+    Ok(SweepParam {
+        key: key.trim().to_string(),
+        values,
+    })
+}
+
+/// The scene text with `key` set to `value`; the tables on the way must exist (the error names
+/// the file and the key).
+pub fn with_value(file: &str, text: &str, key: &str, value: f64) -> anyhow::Result<String> {
+    let mut doc: toml::Table = text.parse().with_context(|| format!("{file}: not TOML"))?;
+    let parts: Vec<&str> = key.split('.').collect();
+    let (last, path) = parts.split_last().context("empty key")?;
+    let mut t = &mut doc;
+    for (i, p) in path.iter().enumerate() {
+        t = t
+            .get_mut(*p)
+            .and_then(toml::Value::as_table_mut)
+            .with_context(|| {
+                format!(
+                    "{file}: the sweep key {key} needs the table [{}], which the scene does not have",
+                    parts[..=i].join(".")
+                )
+            })?;
+    }
+    // Keep integer keys integer (counts), floats otherwise.
+    let v = match t.get(*last) {
+        Some(toml::Value::Integer(_)) if value.fract() == 0.0 => toml::Value::Integer(value as i64),
+        _ => toml::Value::Float(value),
+    };
+    t.insert((*last).to_string(), v);
+    Ok(toml::to_string(&doc)?)
+}
+
+/// Mean and standard error (5 blocks) of `x` from index `from`.
+fn block_mean(x: &[f64], from: usize) -> (f64, f64) {
+    let v: Vec<f64> = x[from.min(x.len())..]
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .collect();
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    let nb = 5.min(v.len());
+    let size = v.len() / nb;
+    if nb < 2 || size == 0 {
+        return (mean, f64::NAN);
+    }
+    let blocks: Vec<f64> = (0..nb)
+        .map(|b| v[b * size..(b + 1) * size].iter().sum::<f64>() / size as f64)
+        .collect();
+    let bm = blocks.iter().sum::<f64>() / nb as f64;
+    let var = blocks.iter().map(|b| (b - bm).powi(2)).sum::<f64>() / (nb - 1) as f64;
+    (mean, (var / nb as f64).sqrt())
+}
+
+/// One point of the sweep.
+struct Point {
+    value: f64,
+    ha_gamma: f64,
+    steady_from: Option<f64>,
+    cols: Vec<(f64, f64)>,
+}
+
+const AVERAGED: [(&str, &str); 6] = [
+    ("stress", "sigma_star"),
+    ("stress", "mu"),
+    ("stress", "I"),
+    ("stress", "P"),
+    ("temperature", "T_scaled"),
+    ("temperature", "Ha_T"),
+];
+
+fn collect(dir: &std::path::Path, value: f64) -> anyhow::Result<Point> {
+    let st = read_columns(&dir.join("analysis_stress.arrow"))?;
+    let te = read_columns(&dir.join("analysis_temperature.arrow"))?;
+    let get = |t: &HashMap<String, Vec<f64>>, c: &str| -> anyhow::Result<Vec<f64>> {
+        t.get(c)
+            .cloned()
+            .with_context(|| format!("{}: no column {c}", dir.display()))
+    };
+    let steady = get(&te, "steady")?;
+    let strain = get(&te, "strain")?;
+    let from = steady.iter().position(|&s| s > 0.5);
+    // Never steady: the second half of the run, and the table says so.
+    let start = from.unwrap_or(steady.len() / 2);
+    let mut cols = Vec::new();
+    for (table, c) in AVERAGED {
+        let x = get(if table == "stress" { &st } else { &te }, c)?;
+        cols.push(block_mean(&x, start));
+    }
+    Ok(Point {
+        value,
+        ha_gamma: get(&te, "Ha_gamma")?.first().copied().unwrap_or(f64::NAN),
+        steady_from: from.map(|i| strain[i]),
+        cols,
+    })
+}
+
+/// `grains sweep`.
+pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
+    let base = super::load_scene(Some(&a.scene)).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let p = parse_param(&a.param, a.linear)?;
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let tables = a.out.join("tables");
+    // Every point is built (and validated) before the first one runs.
+    let mut scenes = Vec::new();
+    for &v in &p.values {
+        let text = with_value(&base.path, &base.text, &p.key, v)?;
+        let label = format!("{} ({} = {v:.4e})", base.path, p.key);
+        let s = Scene::parse(&label, &text).map_err(|e| anyhow::anyhow!("{e}"))?;
+        s.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+        scenes.push((v, s));
+    }
+    let runner = AnalyzedRun {
+        bus: &a.bus,
+        analyzers: "stress,temperature",
+        analyzer_args: Vec::new(),
+        tables: &tables,
+        every: a.every,
+        wait_timeout: a.wait_timeout,
+        stop: stop_flag(),
+    };
+    let mut points = Vec::new();
+    for (v, s) in &scenes {
+        let (name, run_id, status) = runner.run(s)?;
+        if status != Status::Completed {
+            eprintln!("{name} at {} = {v}: run ended {}", p.key, status.name());
+            if status == Status::Interrupted {
+                break;
+            }
+            continue;
+        }
+        points.push(collect(&tables.join(&run_id), *v)?);
+    }
+    let mut csv = format!("{},Ha_gamma,steady_from_strain", p.key);
+    for (_, c) in AVERAGED {
+        let _ = write!(csv, ",{c},{c}_se");
+    }
+    csv.push('\n');
+    println!(
+        "\n{:>12} {:>10} {:>8} {:>22} {:>22} {:>10} {:>10}",
+        p.key, "Ha_gamma", "steady@", "sigma*", "mu", "T/(gD)^2", "Ha_T"
+    );
+    for pt in &points {
+        let _ = write!(
+            csv,
+            "{:e},{:e},{}",
+            pt.value,
+            pt.ha_gamma,
+            pt.steady_from.map_or("".into(), |s| format!("{s:e}"))
+        );
+        for (m, se) in &pt.cols {
+            let _ = write!(csv, ",{m:e},{se:e}");
+        }
+        csv.push('\n');
+        let c = &pt.cols;
+        println!(
+            "{:>12.4e} {:>10.4e} {:>8} {:>12.4e} ± {:<8.2e} {:>12.4e} ± {:<8.2e} {:>10.4e} {:>10.4e}",
+            pt.value,
+            pt.ha_gamma,
+            pt.steady_from.map_or("never".into(), |s| format!("{s:.2}")),
+            c[0].0,
+            c[0].1,
+            c[1].0,
+            c[1].1,
+            c[4].0,
+            c[5].0
+        );
+        if pt.steady_from.is_none() {
+            println!("             (never steady: averaged over the second half; lengthen [shear] strain)");
+        }
+    }
+    let csv_path = a.out.join("sweep.csv");
+    std::fs::write(&csv_path, csv).with_context(|| format!("writing {}", csv_path.display()))?;
+    let series = |x: &dyn Fn(&Point) -> f64, k: usize, name: &str, colour: usize| Series {
+        name: name.into(),
+        points: points
+            .iter()
+            .map(|pt| (x(pt), pt.cols[k].0))
+            .filter(|(x, y)| x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0)
+            .collect(),
+        mark: Mark::Points,
+        colour,
+    };
+    let png_path = a.out.join("sweep.png");
+    png(
+        &png_path,
+        &[
+            Panel {
+                title: "σ* and μ against Ha_γ̇".into(),
+                x_label: "Ha_γ̇".into(),
+                y_label: "σ*, μ".into(),
+                log: (true, true),
+                series: vec![
+                    series(&|pt| pt.ha_gamma, 0, "σ*", 1),
+                    series(&|pt| pt.ha_gamma, 1, "μ", 2),
+                ],
+            },
+            Panel {
+                title: "σ* and μ against Ha_T".into(),
+                x_label: "Ha_T".into(),
+                y_label: "σ*, μ".into(),
+                log: (true, true),
+                series: vec![
+                    series(&|pt| pt.cols[5].0, 0, "σ*", 1),
+                    series(&|pt| pt.cols[5].0, 1, "μ", 2),
+                ],
+            },
+        ],
+    )?;
+    println!(
+        "\ntable {}, figure {}",
+        csv_path.display(),
+        png_path.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_geometric_and_linear_ranges() {
+        let p = parse_param("effects.cohesion.ha0=1e-2..1e2:5", false).unwrap();
+        assert_eq!(p.key, "effects.cohesion.ha0");
+        let want = [1e-2, 1e-1, 1.0, 10.0, 100.0];
+        for (a, b) in p.values.iter().zip(want) {
+            assert!((a / b - 1.0).abs() < 1e-12, "{a} vs {b}");
+        }
+        let l = parse_param("shear.rate=0..1:3", false).unwrap();
+        assert_eq!(l.values, vec![0.0, 0.5, 1.0]);
+        assert!(parse_param("x=1..2", false).is_err());
+        assert!(parse_param("x=1..2:1", false).is_err());
+    }
+
+    #[test]
+    fn sets_a_key_and_names_a_missing_table() {
+        let t = "[effects.cohesion]\nha0 = 1.0\n[particles]\ncount = 500\n";
+        let s = with_value("s.toml", t, "effects.cohesion.ha0", 0.25).unwrap();
+        assert!(s.contains("ha0 = 0.25"), "{s}");
+        let s = with_value("s.toml", t, "particles.count", 800.0).unwrap();
+        assert!(s.contains("count = 800"), "{s}");
+        let e = with_value("s.toml", t, "effects.friction.mu", 0.1)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("s.toml") && e.contains("[effects.friction]"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn block_mean_from_the_steady_start() {
+        let x: Vec<f64> = (0..20)
+            .map(|i| if i < 10 { 100.0 } else { 1.0 + (i % 2) as f64 })
+            .collect();
+        let (m, se) = block_mean(&x, 10);
+        assert!((m - 1.5).abs() < 1e-12);
+        assert!(se.is_finite() && se < 0.5);
+    }
+}

@@ -1,0 +1,96 @@
+//! `grains sweep`: each point runs on the bus with the stress and temperature analyzers, the
+//! swept key reaches the resolved parameters (Ha_γ̇ equals the ha0 of the point), and the table
+//! and figure are written; a key whose table the scene lacks is refused before anything runs.
+
+use std::process::Command;
+
+const SCENE: &str = r#"name = "sweep-test"
+kind = "shear"
+seed = 3
+[domain]
+solid_fraction = 0.5
+[particles]
+count = 500
+diameter = 1.0
+density = 1.0
+[initial]
+placement = "fcc"
+temperature = 0.01
+[effects.contact]
+model = "lsd"
+stiffness = 1.0e5
+restitution = 0.7
+[effects.cohesion]
+model = "vdw_well"
+well = "offset"
+ha0 = 1.0
+d0_ratio = 100.0
+cutoff = 10.0
+[shear]
+rate = 1.0
+strain = 2.0
+[output]
+every = 500
+"#;
+
+#[test]
+fn sweep_runs_every_point_and_collects_its_table() {
+    let d = std::env::temp_dir().join(format!("grains-sweep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let scene = d.join("s.toml");
+    std::fs::write(&scene, SCENE).unwrap();
+    let bad = Command::new(env!("CARGO_BIN_EXE_grains"))
+        .arg("sweep")
+        .arg(&scene)
+        .args(["--param", "effects.friction.mu=0.1..0.5:2", "--out"])
+        .arg(d.join("bad"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        !bad.status.success() && err.contains("[effects.friction]") && err.contains("s.toml"),
+        "{err}"
+    );
+
+    let o = Command::new(env!("CARGO_BIN_EXE_grains"))
+        .arg("sweep")
+        .arg(&scene)
+        .args(["--param", "effects.cohesion.ha0=0.1..10:2", "--out"])
+        .arg(d.join("out"))
+        .env("CI", "true")
+        .output()
+        .unwrap();
+    println!("{}", String::from_utf8_lossy(&o.stdout));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(d.join("out/sweep.png").exists());
+    let csv = std::fs::read_to_string(d.join("out/sweep.csv")).unwrap();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let at = |c: &str| {
+        head.iter()
+            .position(|h| *h == c)
+            .unwrap_or_else(|| panic!("{c}"))
+    };
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    assert_eq!(rows.len(), 2);
+    for (r, ha) in rows.iter().zip([0.1, 10.0]) {
+        assert!((r[at("effects.cohesion.ha0")] / ha - 1.0).abs() < 1e-9);
+        assert!(
+            (r[at("Ha_gamma")] / ha - 1.0).abs() < 1e-9,
+            "Ha_gamma {} vs {ha}",
+            r[at("Ha_gamma")]
+        );
+        assert!(
+            r[at("mu")].is_finite() && r[at("sigma_star")] > 0.0,
+            "{r:?}"
+        );
+    }
+}
