@@ -48,18 +48,11 @@ fn bench(c: &mut Criterion) {
     // The frame with its forces by kind and contact list, as a run publishes it for twopoint.
     b.publish_forces();
     b.stepper.step(&mut b.world, &mut ()).unwrap();
-    let p = &b.world.particles;
-    let frame = Frame {
-        stress: None,
-        id: p.id.clone(),
-        species: p.species.clone(),
-        radius: p.radius.clone(),
-        pos: p.pos.clone(),
-        vel: p.vel.clone(),
-        omega: p.omega.clone(),
-        forces: b.stepper.forces().by_kind.clone(),
-        pairs: b.stepper.pair_forces(),
-    };
+    let frame = Frame::of(
+        &b.world.particles,
+        b.stepper.forces().by_kind.clone(),
+        b.stepper.pair_forces(),
+    );
     let header = Header {
         run_id: "bench".into(),
         stream: "frame/particles".into(),

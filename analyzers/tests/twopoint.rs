@@ -404,18 +404,11 @@ forces = true
 }
 
 fn frame_of(w: &World, b: &grains_core::scene::Built) -> Frame {
-    let p = &w.particles;
-    Frame {
-        id: p.id.clone(),
-        species: p.species.clone(),
-        radius: p.radius.clone(),
-        pos: p.pos.clone(),
-        vel: p.vel.clone(),
-        omega: p.omega.clone(),
-        forces: b.stepper.forces().by_kind.clone(),
-        pairs: b.stepper.pair_forces(),
-        stress: None,
-    }
+    Frame::of(
+        &w.particles,
+        b.stepper.forces().by_kind.clone(),
+        b.stepper.pair_forces(),
+    )
 }
 
 /// Max |residual| / max |ΔB| per moment after `duration` seconds, frames every step.
@@ -474,4 +467,140 @@ fn closure_trend_over_four_time_steps() {
         let r = closure(spc, 0.03);
         println!("spc {spc}: {r:?}");
     }
+}
+
+fn write_run(dir: &std::path::Path, outputs: &[Vec<Output>]) {
+    std::fs::create_dir_all(dir).unwrap();
+    for (table, file) in [
+        ("twopoint", "analysis_twopoint.arrow"),
+        ("twopoint/budget", "analysis_twopoint_budget.arrow"),
+    ] {
+        let batches: Vec<&RecordBatch> = outputs
+            .iter()
+            .map(|o| &o.iter().find(|x| x.name == table).unwrap().batch)
+            .collect();
+        let f = std::fs::File::create(dir.join(file)).unwrap();
+        let mut w = arrow::ipc::writer::FileWriter::try_new(f, &batches[0].schema()).unwrap();
+        for b in batches {
+            w.write(b).unwrap();
+        }
+        w.finish().unwrap();
+    }
+}
+
+fn read_file(path: &std::path::Path, name: &str) -> Vec<f64> {
+    let r =
+        arrow::ipc::reader::FileReader::try_new(std::fs::File::open(path).unwrap(), None).unwrap();
+    let mut v = Vec::new();
+    for b in r {
+        let b = b.unwrap();
+        let o = vec![Output {
+            name: "t".into(),
+            batch: b,
+        }];
+        v.extend(col(&o, "t", name));
+    }
+    v
+}
+
+#[test]
+fn ensembles_pool_pair_sums_not_ratios() {
+    let (n, l) = (800, 12.0);
+    let run = run_info(l, Vec::new());
+    // Two realizations, two frames each (steps 0 and 1).
+    let outputs = |seed: u64| -> Vec<Vec<Output>> {
+        let mut a = TwoPoint::new(options(5.0)).unwrap();
+        a.start(&run).unwrap();
+        (0..2)
+            .map(|s| {
+                analyse(
+                    &mut a,
+                    &run,
+                    &random_frame(n, l, 1.0 + s as f64, seed + s),
+                    s,
+                    s as f64,
+                )
+            })
+            .collect()
+    };
+    let (oa, ob) = (outputs(1), outputs(50));
+    let d = std::env::temp_dir().join(format!("grains-pool-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    write_run(&d.join("a"), &oa);
+    write_run(&d.join("b"), &ob);
+    let report = grains_analyzers::analyzers::twopoint::pool::pool_dirs(
+        &[d.join("a"), d.join("b")],
+        &d.join("pooled"),
+    )
+    .unwrap();
+    assert_eq!(
+        report,
+        vec![
+            ("twopoint".to_string(), 2),
+            ("twopoint/budget".to_string(), 2)
+        ]
+    );
+    let pooled = d.join("pooled/analysis_twopoint.arrow");
+    let (count, w_r2, g) = (
+        read_file(&pooled, "count"),
+        read_file(&pooled, "w_r2"),
+        read_file(&pooled, "g"),
+    );
+    let nb = col(&oa[0], "twopoint", "count").len();
+    for s in 0..2 {
+        let (ca, cb) = (
+            col(&oa[s], "twopoint", "count"),
+            col(&ob[s], "twopoint", "count"),
+        );
+        let (ma, mb) = (
+            col(&oa[s], "twopoint", "w_r2"),
+            col(&ob[s], "twopoint", "w_r2"),
+        );
+        let (ga, gb) = (col(&oa[s], "twopoint", "g"), col(&ob[s], "twopoint", "g"));
+        for k in 0..nb {
+            let i = s * nb + k;
+            assert_eq!(count[i], ca[k] + cb[k]);
+            if ca[k] + cb[k] > 0.0 {
+                // Ratio of the summed pair sums S = h⟨Q⟩.
+                let part = |c: f64, m: f64| if c > 0.0 { c * m } else { 0.0 };
+                let want = (part(ca[k], ma[k]) + part(cb[k], mb[k])) / (ca[k] + cb[k]);
+                assert!((w_r2[i] - want).abs() <= 1e-12 * want.abs(), "shell {k}");
+            }
+            assert!((g[i] - 0.5 * (ga[k] + gb[k])).abs() <= 1e-12 * g[i].abs().max(1.0));
+        }
+    }
+    // Budget node sums add.
+    let b = read_file(&d.join("pooled/analysis_twopoint_budget.arrow"), "B");
+    let (ba, bb) = (
+        col(&oa[1], "twopoint/budget", "B"),
+        col(&ob[1], "twopoint/budget", "B"),
+    );
+    let rows = ba.len();
+    for k in 0..rows {
+        assert!((b[rows + k] - ba[k] - bb[k]).abs() <= 1e-12 * b[rows + k].abs().max(1.0));
+    }
+    // Runs with different shells are refused.
+    let mut other = TwoPoint::new(TwoPointOptions {
+        dr: 0.2,
+        ..options(5.0)
+    })
+    .unwrap();
+    other.start(&run).unwrap();
+    let oc: Vec<Vec<Output>> = (0..2)
+        .map(|s| {
+            analyse(
+                &mut other,
+                &run,
+                &random_frame(n, l, 1.0, 9 + s),
+                s,
+                s as f64,
+            )
+        })
+        .collect();
+    write_run(&d.join("c"), &oc);
+    let e = grains_analyzers::analyzers::twopoint::pool::pool_dirs(
+        &[d.join("a"), d.join("c")],
+        &d.join("bad"),
+    );
+    assert!(e.is_err());
 }

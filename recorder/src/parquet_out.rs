@@ -108,3 +108,30 @@ impl ParquetSinks {
         Ok(())
     }
 }
+
+/// Converts an Arrow IPC file (a table written by `grains-analyze --out` or `grains study`) into
+/// a Parquet file, one row group per batch. Returns the rows written.
+pub fn arrow_file_to_parquet(src: &Path, dst: &Path) -> Result<usize> {
+    let f = File::open(src).with_context(|| format!("opening {}", src.display()))?;
+    let r = arrow::ipc::reader::FileReader::try_new(f, None)
+        .with_context(|| format!("{} is not an Arrow IPC file", src.display()))?;
+    let schema = r.schema();
+    let out = File::create(dst).with_context(|| format!("creating {}", dst.display()))?;
+    let props = WriterProperties::builder()
+        .set_compression(Compression::ZSTD(ZstdLevel::default()))
+        .build();
+    let mut w = ArrowWriter::try_new(out, schema, Some(props))
+        .with_context(|| format!("writing {}", dst.display()))?;
+    let mut rows = 0;
+    for b in r {
+        let b = b.with_context(|| format!("reading {}", src.display()))?;
+        rows += b.num_rows();
+        w.write(&b)
+            .with_context(|| format!("writing {}", dst.display()))?;
+        w.flush()
+            .with_context(|| format!("writing {}", dst.display()))?;
+    }
+    w.close()
+        .with_context(|| format!("closing {}", dst.display()))?;
+    Ok(rows)
+}

@@ -111,6 +111,8 @@ pub enum StudyCase {
     Collision,
     /// The cohesive cooling gas: T(t) against the stiffest, finest run of the same seed.
     Cooling,
+    /// Smooth simple shear: the steady shear stress against the stiffest run (ch4).
+    Shear,
 }
 
 /// Which study.
@@ -155,6 +157,13 @@ pub struct ValidateArgs {
     /// Output directory for the analyzer tables (Arrow IPC) and the PNG figures.
     #[arg(long, default_value = "validation/cooling")]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub run: AnalyzedArgs,
+}
+
+/// How `validate` and `sweep` run a scene with its analyzers attached.
+#[derive(Debug, Args)]
+pub struct AnalyzedArgs {
     /// Publish a frame every this many steps (default: the scene's).
     #[arg(long)]
     pub every: Option<u64>,
@@ -180,14 +189,8 @@ pub struct SweepArgs {
     /// Output directory: sweep.csv, sweep.png and the analyzer tables.
     #[arg(long, default_value = "sweep")]
     pub out: PathBuf,
-    /// Publish a frame every this many steps (default: the scene's).
-    #[arg(long)]
-    pub every: Option<u64>,
-    /// Seconds to wait for the analyzers to subscribe.
-    #[arg(long, default_value_t = 30.0)]
-    pub wait_timeout: f64,
     #[command(flatten)]
-    pub bus: grains_stream::args::BusArgs,
+    pub run: AnalyzedArgs,
 }
 
 /// `grains run`.

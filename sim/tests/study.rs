@@ -15,6 +15,9 @@ fn collision_accuracy_study_error_falls_with_cost() {
     println!("{}", String::from_utf8_lossy(&o.stdout));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.join("accuracy_collision.png").exists());
+    // The Parquet table, written by the recorder's converter (magic at both ends).
+    let pq = std::fs::read(out.join("accuracy_collision.parquet")).unwrap();
+    assert!(pq.len() > 8 && &pq[..4] == b"PAR1" && &pq[pq.len() - 4..] == b"PAR1");
     let csv = std::fs::read_to_string(out.join("accuracy_collision.csv")).unwrap();
     let rows: Vec<Vec<String>> = csv
         .lines()

@@ -27,6 +27,10 @@ struct Args {
     /// List the analyzers and exit.
     #[arg(long)]
     list: bool,
+    /// Pool the `twopoint` tables of these run directories (written by `--out`) into `--out`
+    /// (pair sums add; conditional means pool as ratios of sums), and exit.
+    #[arg(long, num_args = 2.., value_name = "RUN_DIR")]
+    pool: Vec<PathBuf>,
     /// Print what the named analyzers need in the frames besides particles (`contacts`,
     /// `forces`), one word per line, and exit (`grains run --analyze` asks this).
     #[arg(long)]
@@ -196,6 +200,28 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .init();
     let a = Args::parse();
+    if !a.pool.is_empty() {
+        let Some(out) = a.out.as_ref() else {
+            eprintln!("error: --pool needs --out DIR");
+            return ExitCode::from(2);
+        };
+        return match grains_analyzers::analyzers::twopoint::pool::pool_dirs(&a.pool, out) {
+            Ok(report) => {
+                for (table, steps) in report {
+                    println!(
+                        "pooled {table} of {} runs at {steps} steps into {}",
+                        a.pool.len(),
+                        out.display()
+                    );
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(1)
+            }
+        };
+    }
     if a.list || a.names.is_empty() {
         for e in ANALYZERS {
             println!("{:<10} {}", e.name, e.summary);

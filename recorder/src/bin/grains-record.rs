@@ -49,6 +49,13 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Convert an Arrow IPC table (`grains-analyze --out`, `grains study`) into Parquet.
+    Parquet {
+        /// The Arrow IPC file.
+        file: PathBuf,
+        /// The Parquet file to write.
+        out: PathBuf,
+    },
     /// Rebuild the Parquet files of a recording from its MCAP file.
     Export {
         /// The MCAP file.
@@ -77,6 +84,12 @@ fn main() -> ExitCode {
                     out.display(),
                     stop.map_or(String::new(), |s| format!(" (reading stopped: {s})"))
                 );
+                ExitCode::SUCCESS
+            })
+        }
+        Some(Cmd::Parquet { file, out }) => {
+            grains_recorder::parquet_out::arrow_file_to_parquet(&file, &out).map(|n| {
+                println!("wrote {n} rows into {}", out.display());
                 ExitCode::SUCCESS
             })
         }

@@ -3,13 +3,14 @@
 //! `grains sweep` use it: the same path a user's run and analyzer take. Also the reader of the
 //! tables the analyzers wrote.
 
+use crate::cli::AnalyzedArgs;
 use crate::cmd::children::{sibling, wait_subscribed};
 use crate::runner::{new_run_id, run, RunOptions};
 use anyhow::Context;
 use arrow::array::{Array, Float64Array, UInt64Array, UInt8Array};
 use arrow::ipc::reader::FileReader;
 use grains_core::scene::Scene;
-use grains_stream::args::{BusArgs, Role};
+use grains_stream::args::Role;
 use grains_stream::bus::Outlet;
 use grains_stream::schema::run_end::Status;
 use std::collections::HashMap;
@@ -20,18 +21,12 @@ use std::sync::Arc;
 
 /// How a scene is run for analysis.
 pub struct AnalyzedRun<'a> {
-    /// The bus.
-    pub bus: &'a BusArgs,
+    /// Bus, frame cadence and subscription timeout.
+    pub args: &'a AnalyzedArgs,
     /// Analyzers, comma-separated.
     pub analyzers: &'a str,
-    /// Extra `grains-analyze` flags.
-    pub analyzer_args: Vec<String>,
     /// Where `grains-analyze --out` writes (`<tables>/<run_id>/analysis_<name>.arrow`).
     pub tables: &'a Path,
-    /// Frame cadence override.
-    pub every: Option<u64>,
-    /// Seconds to wait for the analyzer to subscribe.
-    pub wait_timeout: f64,
     /// Ctrl-C flag.
     pub stop: Arc<AtomicBool>,
 }
@@ -55,7 +50,7 @@ impl AnalyzedRun<'_> {
         for w in &b.table.warnings {
             println!("   warning: {w}");
         }
-        let bus = self.bus.open(Role::Publisher)?;
+        let bus = self.args.bus.open(Role::Publisher)?;
         let mut out = Outlet::new(&*bus, &run_id);
         out.declare_run_streams()?;
         let mut cmd = Command::new(sibling("grains-analyze")?);
@@ -68,21 +63,20 @@ impl AnalyzedRun<'_> {
             "--out",
         ])
         .arg(self.tables)
-        .args(&self.analyzer_args)
-        .args(self.bus.to_args(Role::Consumer))
+        .args(self.args.bus.to_args(Role::Consumer))
         .stdout(std::process::Stdio::null());
         let child = cmd.spawn().context("starting grains-analyze")?;
         let mut kids = wait_subscribed(
             vec![("grains-analyze".into(), child)],
             1,
             &mut out,
-            self.wait_timeout,
+            self.args.wait_timeout,
         )?;
         let opts = RunOptions {
             run_id: run_id.clone(),
             scene_text: scene.text.clone(),
             steps: b.steps,
-            every: self.every.unwrap_or(b.output_every).max(1),
+            every: self.args.every.unwrap_or(b.output_every).max(1),
             checkpoint_every: 0,
             checkpoint_file: None,
             stop: self.stop.clone(),

@@ -1,8 +1,9 @@
-//! `grains study accuracy --case collision|cooling`: what accuracy costs in time. Sweeps the
+//! `grains study accuracy --case collision|cooling|shear`: what accuracy costs in time. Sweeps the
 //! knobs a user turns (steps per contact time, stiffness k* over four decades at fixed physical
 //! cohesion and over six with the cohesion rescaled so Π is held, steps per well crossing; for the cooling gas steps per contact and k*), measures for
 //! every point the error against a reference and the cost (steps and wall-clock seconds per unit
-//! simulated time, in this process), and writes a table (stdout, CSV, Arrow IPC) and a log-log PNG
+//! simulated time, in this process), and writes a table (stdout, CSV, Arrow IPC, and Parquet through
+//! `grains-record parquet` when it is installed) and a log-log PNG
 //! of error against cost with the Pareto front and the ch2 §8 law error × cost = C.
 //!
 //! ch2 §8: at fixed physical A, d0 and v, Π ∝ 1/k, the softening error in ε_c ∝ Π^{1/2} ∝ k^{-1/2}
@@ -241,6 +242,87 @@ fn cooling_points() -> anyhow::Result<Vec<Point>> {
     Ok(out)
 }
 
+const SHEAR: &str = "name = \"study-shear\"\nkind = \"shear\"\nseed = 5\n[domain]\nsolid_fraction = 0.5\n\
+[particles]\ncount = 500\ndiameter = 1.0\ndensity = 1.0\n[initial]\nplacement = \"fcc\"\ntemperature = 0.01\n\
+[effects.contact]\nmodel = \"lsd\"\nstiffness = STIFF\nrestitution = 0.7\n\
+[shear]\nrate = 1.0\nstrain = 25.0\n[time]\nsteps_per_contact = SPC\n[output]\nstress = true\n";
+
+/// Steady shear stress τ/(ρD²γ̇²) of a smooth sheared packing (mean over strain 3..25, every
+/// 50 steps; standard error of 5 blocks), with its cost (ch4 §2.1, the stress the step keeps).
+fn shear_run(k: f64, spc: f64) -> anyhow::Result<(f64, f64, Cost)> {
+    let text = SHEAR
+        .replace("STIFF", &format!("{k:e}"))
+        .replace("SPC", &format!("{spc:?}"));
+    let mut b = Scene::parse("study-shear.toml", &text)
+        .map_err(|e| anyhow::anyhow!("{e}"))?
+        .build()
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let dt = b.stepper.dt;
+    let (strain0, strain1) = (3.0, 25.0);
+    let wall = Instant::now();
+    let mut tau = Vec::new();
+    let mut n = 0u64;
+    while b.world.time < strain1 - 0.5 * dt {
+        b.stepper.step(&mut b.world, &mut ())?;
+        n += 1;
+        if b.world.time >= strain0 && n.is_multiple_of(50) {
+            let st = b
+                .stepper
+                .stress(&b.world)
+                .context("stress diagnostics are off")?;
+            tau.push(-st.total()[0][1]);
+        }
+    }
+    let cost = Cost {
+        steps_per_time: 1.0 / dt,
+        wall_per_time: wall.elapsed().as_secs_f64() / b.world.time,
+    };
+    let nb = 5;
+    let size = tau.len() / nb;
+    let blocks: Vec<f64> = (0..nb)
+        .map(|i| tau[i * size..(i + 1) * size].iter().sum::<f64>() / size as f64)
+        .collect();
+    let mean = blocks.iter().sum::<f64>() / nb as f64;
+    let var = blocks.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (nb - 1) as f64;
+    Ok((mean, (var / nb as f64).sqrt(), cost))
+}
+
+fn shear_points() -> anyhow::Result<Vec<Point>> {
+    // Reference: the stiffest run (k* = 1e6) at the policy's 50 steps per contact.
+    let (t_ref, se_ref, _) = shear_run(1e6, 50.0)?;
+    println!("  shear reference k* = 1e6: tau/(rho D^2 gdot^2) = {t_ref:.4} ± {se_ref:.4}");
+    let mut out = Vec::new();
+    let mut add = |sweep, knob: &str, value, k, spc| -> anyhow::Result<()> {
+        let (t, se, cost) = shear_run(k, spc)?;
+        let error = (t / t_ref - 1.0).abs();
+        println!(
+            "  shear {knob} = {value}: tau = {t:.4} ± {se:.4}, |tau/tau_ref - 1| = {error:.3e} (noise {:.1e})",
+            (se * se + se_ref * se_ref).sqrt() / t_ref
+        );
+        out.push(Point {
+            sweep,
+            knob: knob.into(),
+            value,
+            error,
+            cost,
+        });
+        Ok(())
+    };
+    for k in [1e4, 3e4, 1e5, 3e5] {
+        add("stiffness", "k* (50 steps per contact)", k, k, 50.0)?;
+    }
+    for spc in [20.0, 100.0] {
+        add(
+            "steps_per_contact",
+            "steps per contact (k* = 1e5)",
+            spc,
+            1e5,
+            spc,
+        )?;
+    }
+    Ok(out)
+}
+
 /// Points not dominated by another with lower cost and lower error.
 fn pareto(points: &[Point]) -> Vec<usize> {
     let mut idx: Vec<usize> = (0..points.len()).collect();
@@ -319,6 +401,25 @@ fn write_tables(dir: &Path, case: &str, p: &[Point], front: &[usize]) -> anyhow:
     w.write(&batch)?;
     w.finish()?;
     println!("tables: {} and {}", csv.display(), path.display());
+    // Parquet stays in the recorder: its converter writes the same table.
+    match crate::cmd::children::sibling("grains-record") {
+        Ok(rec) => {
+            let pq = dir.join(format!("accuracy_{case}.parquet"));
+            let st = std::process::Command::new(rec)
+                .arg("parquet")
+                .arg(&path)
+                .arg(&pq)
+                .status()
+                .context("running grains-record parquet")?;
+            anyhow::ensure!(
+                st.success(),
+                "grains-record parquet {} failed",
+                path.display()
+            );
+            println!("        {}", pq.display());
+        }
+        Err(e) => eprintln!("no Parquet table: {e}"),
+    }
     Ok(())
 }
 
@@ -329,6 +430,7 @@ pub fn exec(a: StudyArgs) -> anyhow::Result<ExitCode> {
     let (name, points) = match a.case {
         StudyCase::Collision => ("collision", collision_points()?),
         StudyCase::Cooling => ("cooling", cooling_points()?),
+        StudyCase::Shear => ("shear", shear_points()?),
     };
     let front = pareto(&points);
     println!(

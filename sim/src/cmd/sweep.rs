@@ -170,12 +170,9 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         scenes.push((v, s));
     }
     let runner = AnalyzedRun {
-        bus: &a.bus,
+        args: &a.run,
         analyzers: "stress,temperature",
-        analyzer_args: Vec::new(),
         tables: &tables,
-        every: a.every,
-        wait_timeout: a.wait_timeout,
         stop: stop_flag(),
     };
     let mut points = Vec::new();

@@ -229,12 +229,9 @@ pub fn exec(a: ValidateArgs) -> anyhow::Result<ExitCode> {
     let tables = a.out.join("tables");
     let mut worst = ExitCode::SUCCESS;
     let runner = AnalyzedRun {
-        bus: &a.bus,
+        args: &a.run,
         analyzers: "cooling,clusters",
-        analyzer_args: Vec::new(),
         tables: &tables,
-        every: a.every,
-        wait_timeout: a.wait_timeout,
         stop: stop_flag(),
     };
     for path in scene_list(&a) {

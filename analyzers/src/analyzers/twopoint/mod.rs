@@ -19,9 +19,11 @@
 //! Outputs: `twopoint` (one row per shell), `twopoint/budget` (one row per node and moment),
 //! `twopoint/sharp` (the sharp-bin alternative, one row per shell and moment),
 //! `twopoint/summary` (one row: T, dT/dt from Σu'·a, relative residual per moment of both
-//! forms, frames in the window), `twopoint/torus`, `twopoint/axial` when asked for.
+//! forms, frames in the window), `twopoint/torus`, `twopoint/axial` when asked for. Ensembles
+//! pool their pair sums with [`pool`] (`grains-analyze --pool`).
 
 pub mod inputs;
+pub mod pool;
 pub mod shells;
 pub mod torus;
 pub mod weak;

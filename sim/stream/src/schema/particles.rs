@@ -124,6 +124,22 @@ pub fn decode(b: &RecordBatch) -> Result<Frame, SchemaError> {
 }
 
 impl Frame {
+    /// The frame a run would publish of `p`, with the optional per-kind forces and contact list
+    /// (in-process analysis, benchmarks and tests).
+    pub fn of(p: &Particles, forces: Option<KindForces>, pairs: Option<Vec<PairForce>>) -> Self {
+        Self {
+            id: p.id.clone(),
+            species: p.species.clone(),
+            radius: p.radius.clone(),
+            pos: p.pos.clone(),
+            vel: p.vel.clone(),
+            omega: p.omega.clone(),
+            forces,
+            pairs,
+            stress: None,
+        }
+    }
+
     /// Granular temperature of the frame, Σ|v − ū|²/(3N) (equal masses), for quick checks.
     pub fn temperature(&self) -> f64 {
         grains_core::state::equal_mass_temperature(&self.vel)
