@@ -139,18 +139,32 @@ fn live_and_replayed_recordings_hold_the_run() {
         ep.len()
     );
 
-    // One scalar row per analyzer message of the recording, equal live and replayed.
+    // One scalar row per analyzer message of the recording, equal live and replayed. The live
+    // viewer and the recorder are separate subscribers: either may miss an analysis message at
+    // the edges of the run (one that appears before it discovered the topic, or the last one,
+    // published after run/end), so values are compared where both have the step, and at most
+    // one step may be missing from either side.
     let n_msgs = r["analysis_messages"][format!("grains/{run}/analysis/cooling")]
         .as_u64()
         .unwrap();
     assert!(n_msgs >= 9, "analysis/cooling messages recorded: {n_msgs}");
     for col in ["theta", "theta_haff", "theta_present", "z_sticking"] {
         let e = format!("/analysis/cooling/{col}");
-        let rs = ent(&r, &e);
+        let (rs, ls) = (ent(&r, &e), ent(&l, &e));
         assert_eq!(rs.len() as u64, n_msgs, "{e} rows");
-        for (step, v) in &ent(&l, &e) {
-            assert_eq!(Some(v), rs.get(step), "{e} at step {step}, live vs replay");
+        let mut shared = 0;
+        for (step, v) in &ls {
+            if let Some(w) = rs.get(step) {
+                assert_eq!(v, w, "{e} at step {step}, live vs replay");
+                shared += 1;
+            }
         }
+        assert!(
+            shared + 1 >= ls.len().max(rs.len()),
+            "{e}: live {} replay {} shared {shared}",
+            ls.len(),
+            rs.len()
+        );
     }
     assert_eq!(ent(&r, "/frame/temperature").len(), 11);
 

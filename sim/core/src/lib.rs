@@ -19,6 +19,7 @@
 pub mod collision;
 pub mod domain;
 pub mod effects;
+pub mod fluid;
 pub mod init;
 pub mod neighbours;
 pub mod rng;

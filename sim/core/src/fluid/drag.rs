@@ -1,0 +1,153 @@
+//! Drag closures of the point-particle (Euler-Lagrange) model, ch8-9 §3.2, in one normalisation:
+//! F_d = 3πμD(1 − φ) W F(Re_m, φ), with W the slip (fluid velocity at the particle minus the
+//! particle's), Re_m = (1 − φ)|W|D/ν and F = 1/(1 − φ) for an isolated Stokes sphere (so that
+//! F_d = 3πμDW). Also the fluctuation-dissipation factors of the HCGSF mean-field ODE (ch8 §4.1).
+
+use serde::Deserialize;
+
+/// A drag closure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Closure {
+    /// Stokes: F = 1/(1 − φ).
+    Stokes,
+    /// Wen-Yu: F = (1 + 0.15 Re_m^0.687)(1 − φ)^−3.65.
+    WenYu,
+    /// Beetstra, van der Hoef and Kuipers (2007), as OpenFOAM codes it.
+    Beetstra,
+    /// Tenneti, Garg and Subramaniam (2011), the PUReIBM correlation (0.1 ≤ φ ≤ 0.5, Re_m ≤ 300).
+    Tenneti,
+}
+
+impl Closure {
+    /// The dimensionless drag F(Re_m, φ).
+    pub fn f(self, re_m: f64, phi: f64) -> f64 {
+        let e = 1.0 - phi;
+        match self {
+            Self::Stokes => 1.0 / e,
+            Self::WenYu => (1.0 + 0.15 * re_m.powf(0.687)) * e.powf(-3.65),
+            Self::Beetstra => {
+                let f0 = 10.0 * phi / (e * e) + e * e * (1.0 + 1.5 * phi.sqrt());
+                let f1 = if re_m > 0.0 {
+                    0.413 * re_m / (24.0 * e * e)
+                        * (1.0 / e + 3.0 * phi * e + 8.4 * re_m.powf(-0.343))
+                        / (1.0 + 10f64.powf(3.0 * phi) * re_m.powf(-(1.0 + 4.0 * phi) / 2.0))
+                } else {
+                    0.0
+                };
+                f0 + f1
+            }
+            Self::Tenneti => {
+                let f_isol = 1.0 + 0.15 * re_m.powf(0.687);
+                let f_phi = 5.81 * phi / e.powi(3) + 0.48 * phi.cbrt() / e.powi(4);
+                let f_phi_re = phi.powi(3) * re_m * (0.95 + 0.61 * phi.powi(3) / (e * e));
+                f_isol / e.powi(3) + f_phi + f_phi_re
+            }
+        }
+    }
+
+    /// Drag force on a particle of diameter `d` [N] for slip `w` [m/s] in a fluid of density
+    /// `rho_f` and kinematic viscosity `nu`, at local solid fraction `phi`.
+    pub fn force(self, w: crate::Vec3, d: f64, rho_f: f64, nu: f64, phi: f64) -> crate::Vec3 {
+        let re_m = (1.0 - phi) * w.norm() * d / nu;
+        w * (3.0 * std::f64::consts::PI * rho_f * nu * d * (1.0 - phi) * self.f(re_m, phi))
+    }
+}
+
+/// Carnahan-Starling contact value g0(φ) = (1 − φ/2)/(1 − φ)³.
+pub fn g0(phi: f64) -> f64 {
+    (1.0 - 0.5 * phi) / (1.0 - phi).powi(3)
+}
+
+/// Koch-Sangani viscous dissipation factor R_diss(φ) with the lubrication cut-off ε_m = 0.01.
+pub fn r_diss(phi: f64) -> f64 {
+    1.0 + 3.0 * (phi / 2.0).sqrt()
+        + 135.0 / 64.0 * phi * phi.ln()
+        + 11.26 * phi * (1.0 - 5.1 * phi + 16.57 * phi * phi - 21.77 * phi.powi(3))
+        - phi * g0(phi) * 0.01f64.ln()
+}
+
+/// Wylie-Koch-Ladd finite-Re_T correction K(φ).
+pub fn k_re(phi: f64) -> f64 {
+    0.096 + 0.142 * phi.powf(0.212) / (1.0 - phi).powf(4.454)
+}
+
+/// The HCGSF mean-field coefficients in t* = t√T0/D units (ch8 §4.1, [EXT] reconstruction):
+/// A* = (8/√π)(1 − ε²)φ g0 + 36 (ρ_f/ρ_s) K, B* = 36 (ρ_f/ρ_s) R_diss/Re_T0.
+pub fn mean_field(phi: f64, eps: f64, density_ratio: f64, re_t0: f64) -> (f64, f64) {
+    let a = 8.0 / std::f64::consts::PI.sqrt() * (1.0 - eps * eps) * phi * g0(phi)
+        + 36.0 / density_ratio * k_re(phi);
+    let b = 36.0 / density_ratio * r_diss(phi) / re_t0;
+    (a, b)
+}
+
+/// T/T0 of eq. 8.2 at t* for the coefficients (A*, B*) (T0 = 1 in these units).
+pub fn mean_field_temperature(a: f64, b: f64, t: f64) -> f64 {
+    let x = (-b * t / 2.0).exp();
+    b * b * (-b * t).exp() / (b + a * (1.0 - x)).powi(2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closures_give_the_check_values_of_ch8_9_at_phi_0_2() {
+        let close = |got: f64, want: f64, tol: f64, what: &str| {
+            assert!((got - want).abs() <= tol, "{what}: {got} vs {want}");
+        };
+        for (re, want) in [(0.01, 4.920), (1.0, 5.209), (30.0, 8.169), (159.0, 15.658)] {
+            close(Closure::Tenneti.f(re, 0.2), want, 1e-3, "Tenneti");
+        }
+        for (re, want) in [(0.01, 4.19), (1.0, 4.25), (30.0, 7.15), (159.0, 17.36)] {
+            close(Closure::Beetstra.f(re, 0.2), want, 1e-2, "Beetstra");
+        }
+        for (re, want) in [(30.0, 5.76), (159.0, 13.28)] {
+            close(Closure::WenYu.f(re, 0.2), want, 1e-2, "Wen-Yu");
+        }
+        close(Closure::Stokes.f(5.0, 0.2), 1.25, 1e-12, "Stokes");
+        // An isolated Stokes sphere: F_d = 3πμDW.
+        let f = Closure::Stokes.force(crate::Vec3::new(0.0, 0.0, 2.0), 0.1, 1.2, 1e-5, 0.0);
+        close(
+            f.z,
+            3.0 * std::f64::consts::PI * 1.2e-5 * 0.1 * 2.0,
+            1e-18,
+            "Stokes force",
+        );
+    }
+
+    #[test]
+    fn mean_field_coefficients_and_temperature_of_ch8_table_8_1() {
+        close_to(g0(0.2), 1.758, 1e-3);
+        close_to(r_diss(0.2), 3.944, 1e-3);
+        close_to(k_re(0.2), 0.369, 1e-3);
+        let (a1, b) = mean_field(0.2, 1.0, 1000.0, 3.0);
+        let (a08, _) = mean_field(0.2, 0.8, 1000.0, 3.0);
+        close_to(b, 0.0473, 1e-4);
+        close_to(a1, 0.0133, 1e-4);
+        close_to(a08, 0.5845, 1e-4);
+        for (t, want) in [(10.0, 0.555), (20.0, 0.317), (50.0, 0.066), (100.0, 0.0056)] {
+            let got = mean_field_temperature(a1, b, t);
+            assert!(
+                (got / want - 1.0).abs() < 0.01,
+                "ε = 1, t* = {t}: {got} vs {want}"
+            );
+        }
+        for (t, want) in [
+            (10.0, 0.048),
+            (20.0, 0.012),
+            (50.0, 0.0010),
+            (100.0, 5.9e-5),
+        ] {
+            let got = mean_field_temperature(a08, b, t);
+            assert!(
+                (got / want - 1.0).abs() < 0.05,
+                "ε = 0.8, t* = {t}: {got} vs {want}"
+            );
+        }
+    }
+
+    fn close_to(got: f64, want: f64, tol: f64) {
+        assert!((got - want).abs() <= tol, "{got} vs {want}");
+    }
+}

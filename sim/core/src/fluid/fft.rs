@@ -1,0 +1,201 @@
+//! Complex FFTs for power-of-two sizes (iterative radix-2 Cooley-Tukey), and the 3-D transform
+//! of an n³ grid stored x-fastest, done as 1-D transforms along x, y and z. Forward is
+//! unnormalised (X_k = Σ x_j e^{−2πi jk/n}); the inverse divides by n per axis.
+
+use rayon::prelude::*;
+
+/// A complex number.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct C64 {
+    /// Real part.
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+}
+
+impl C64 {
+    /// re + i im.
+    pub const fn new(re: f64, im: f64) -> Self {
+        Self { re, im }
+    }
+    fn mul(self, o: Self) -> Self {
+        Self::new(
+            self.re * o.re - self.im * o.im,
+            self.re * o.im + self.im * o.re,
+        )
+    }
+    /// |z|².
+    pub fn norm2(self) -> f64 {
+        self.re * self.re + self.im * self.im
+    }
+    /// z · s.
+    pub fn scale(self, s: f64) -> Self {
+        Self::new(self.re * s, self.im * s)
+    }
+    /// i z.
+    pub fn times_i(self) -> Self {
+        Self::new(-self.im, self.re)
+    }
+}
+
+impl std::ops::Add for C64 {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self::new(self.re + o.re, self.im + o.im)
+    }
+}
+
+impl std::ops::Sub for C64 {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self::new(self.re - o.re, self.im - o.im)
+    }
+}
+
+/// Precomputed twiddles and bit reversal for one size.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    n: usize,
+    rev: Vec<usize>,
+    tw: Vec<C64>,
+}
+
+impl Plan {
+    /// A plan for size `n` (a power of two, ≥ 2).
+    pub fn new(n: usize) -> Self {
+        assert!(
+            n >= 2 && n.is_power_of_two(),
+            "FFT size {n} is not a power of two"
+        );
+        let bits = n.trailing_zeros();
+        let rev = (0..n)
+            .map(|i| i.reverse_bits() >> (usize::BITS - bits))
+            .collect();
+        let tw = (0..n / 2)
+            .map(|k| {
+                let a = -2.0 * std::f64::consts::PI * k as f64 / n as f64;
+                C64::new(a.cos(), a.sin())
+            })
+            .collect();
+        Self { n, rev, tw }
+    }
+
+    /// In-place transform of `x` (len n); `inverse` conjugates the twiddles (no 1/n).
+    pub fn run(&self, x: &mut [C64], inverse: bool) {
+        let n = self.n;
+        for i in 0..n {
+            let j = self.rev[i];
+            if j > i {
+                x.swap(i, j);
+            }
+        }
+        let mut len = 2;
+        while len <= n {
+            let step = n / len;
+            for start in (0..n).step_by(len) {
+                for k in 0..len / 2 {
+                    let mut w = self.tw[k * step];
+                    if inverse {
+                        w.im = -w.im;
+                    }
+                    let a = x[start + k];
+                    let b = x[start + k + len / 2].mul(w);
+                    x[start + k] = a + b;
+                    x[start + k + len / 2] = a - b;
+                }
+            }
+            len *= 2;
+        }
+    }
+}
+
+/// 3-D transform of an n³ grid (x fastest), in place; the inverse includes 1/n³.
+pub fn fft3(plan: &Plan, g: &mut [C64], inverse: bool) {
+    let n = plan.n;
+    // x: contiguous rows.
+    g.par_chunks_mut(n).for_each(|row| plan.run(row, inverse));
+    // y and z: gather each line, transform, scatter back.
+    for (stride, planes) in [(n, n), (n * n, 1)] {
+        let lines: Vec<(usize, Vec<C64>)> = (0..n * n)
+            .into_par_iter()
+            .map(|l| {
+                let start = if planes == n {
+                    (l / n) * n * n + l % n // (z, x) → line along y
+                } else {
+                    l // (y, x) → line along z
+                };
+                let mut line: Vec<C64> = (0..n).map(|k| g[start + k * stride]).collect();
+                plan.run(&mut line, inverse);
+                (start, line)
+            })
+            .collect();
+        for (start, line) in lines {
+            for (k, v) in line.into_iter().enumerate() {
+                g[start + k * stride] = v;
+            }
+        }
+    }
+    if inverse {
+        let s = 1.0 / (n * n * n) as f64;
+        g.par_iter_mut().for_each(|v| *v = v.scale(s));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matches_the_direct_dft_and_inverts() {
+        let n = 16;
+        let x: Vec<C64> = (0..n)
+            .map(|j| C64::new((j as f64 * 0.7).sin() + 0.1 * j as f64, (j as f64).cos()))
+            .collect();
+        let mut y = x.clone();
+        Plan::new(n).run(&mut y, false);
+        for (k, yk) in y.iter().enumerate() {
+            let mut d = C64::default();
+            for (j, xj) in x.iter().enumerate() {
+                let a = -2.0 * std::f64::consts::PI * (j * k) as f64 / n as f64;
+                d = d + xj.mul(C64::new(a.cos(), a.sin()));
+            }
+            assert!((d - *yk).norm2().sqrt() < 1e-12, "k = {k}");
+        }
+        let p = Plan::new(8);
+        let mut g: Vec<C64> = (0..512)
+            .map(|i| C64::new((i as f64).sin(), 0.3 * i as f64))
+            .collect();
+        let orig = g.clone();
+        fft3(&p, &mut g, false);
+        fft3(&p, &mut g, true);
+        for (a, b) in g.iter().zip(&orig) {
+            assert!((*a - *b).norm2().sqrt() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_plane_wave_lands_on_its_wavenumber() {
+        let n = 8;
+        let p = Plan::new(n);
+        let (kx, ky, kz) = (1usize, 2usize, 3usize);
+        let mut g: Vec<C64> = (0..n * n * n)
+            .map(|i| {
+                let (x, y, z) = (i % n, (i / n) % n, i / (n * n));
+                let a = 2.0 * std::f64::consts::PI * (kx * x + ky * y + kz * z) as f64 / n as f64;
+                C64::new(a.cos(), a.sin())
+            })
+            .collect();
+        fft3(&p, &mut g, false);
+        for (i, v) in g.iter().enumerate() {
+            let want = if i == kx + n * (ky + n * kz) {
+                (n * n * n) as f64
+            } else {
+                0.0
+            };
+            assert!(
+                (v.re - want).abs() < 1e-9 && v.im.abs() < 1e-9,
+                "i = {i}: {v:?}"
+            );
+        }
+    }
+}

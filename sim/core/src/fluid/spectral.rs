@@ -1,0 +1,331 @@
+//! Incompressible Navier-Stokes on a triply periodic cube, pseudo-spectral (ch8-9 §3, the
+//! Euler-Lagrange route): ∂u/∂t = P[u × ω + f] − νk²u with P = I − kk/k² the projection on
+//! divergence-free fields (the pressure, and the gradient ∇|u|²/2 of the rotational form, drop
+//! out), the product u × ω formed on the grid and dealiased by the 2/3 rule, and time stepped by
+//! Heun's method with the viscous term integrated exactly (integrating factor e^{−νk²Δt}), so a
+//! mode whose nonlinear term is a pure gradient (Taylor-Green) decays at exactly the viscous rate.
+
+use super::fft::{fft3, Plan, C64};
+
+/// The fluid state: the velocity in Fourier space.
+pub struct SpectralFluid {
+    n: usize,
+    /// Box side [m].
+    pub l: f64,
+    /// Kinematic viscosity [m²/s].
+    pub nu: f64,
+    plan: Plan,
+    u: [Vec<C64>; 3],
+    k: [Vec<f64>; 3],
+    k2: Vec<f64>,
+    keep: Vec<bool>,
+}
+
+/// Wavenumber of index j on an n-point axis of length l (Nyquist mode set to 0).
+fn wavenumber(j: usize, n: usize, l: f64) -> f64 {
+    let m = if j < n / 2 {
+        j as f64
+    } else if j == n / 2 {
+        0.0
+    } else {
+        j as f64 - n as f64
+    };
+    2.0 * std::f64::consts::PI * m / l
+}
+
+impl SpectralFluid {
+    /// From grid velocities (x-fastest, n³ each) in a cube of side `l`; the field is projected
+    /// on its divergence-free part.
+    pub fn new(n: usize, l: f64, nu: f64, u: [Vec<f64>; 3]) -> Self {
+        let plan = Plan::new(n);
+        let cells = n * n * n;
+        let mut k = [vec![0.0; cells], vec![0.0; cells], vec![0.0; cells]];
+        let mut k2 = vec![0.0; cells];
+        let mut keep = vec![true; cells];
+        let cut = n as f64 / 3.0;
+        for i in 0..cells {
+            let idx = [i % n, (i / n) % n, i / (n * n)];
+            for a in 0..3 {
+                k[a][i] = wavenumber(idx[a], n, l);
+                let m = if idx[a] <= n / 2 {
+                    idx[a] as f64
+                } else {
+                    n as f64 - idx[a] as f64
+                };
+                // 2/3 rule: drop |m| > n/3 on any axis (and the Nyquist mode).
+                if m > cut || idx[a] == n / 2 {
+                    keep[i] = false;
+                }
+            }
+            k2[i] = k[0][i] * k[0][i] + k[1][i] * k[1][i] + k[2][i] * k[2][i];
+        }
+        let to_hat = |v: Vec<f64>| {
+            let mut g: Vec<C64> = v.into_iter().map(|x| C64::new(x, 0.0)).collect();
+            fft3(&plan, &mut g, false);
+            g
+        };
+        let [ux, uy, uz] = u;
+        let mut f = Self {
+            n,
+            l,
+            nu,
+            u: [to_hat(ux), to_hat(uy), to_hat(uz)],
+            k,
+            k2,
+            keep,
+            plan,
+        };
+        let mut u = std::mem::take(&mut f.u);
+        f.project(&mut u);
+        f.dealias(&mut u);
+        f.u = u;
+        f
+    }
+
+    /// Cells per axis.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    fn project(&self, v: &mut [Vec<C64>; 3]) {
+        for i in 0..v[0].len() {
+            if self.k2[i] == 0.0 {
+                continue;
+            }
+            let kd = (0..3).fold(C64::default(), |s, a| s + v[a][i].scale(self.k[a][i]));
+            for (comp, k) in v.iter_mut().zip(&self.k) {
+                comp[i] = comp[i] - kd.scale(k[i] / self.k2[i]);
+            }
+        }
+    }
+
+    /// Zeroes the modes the 2/3 rule drops (and the Nyquist modes, which have no derivative and
+    /// would otherwise be neither damped nor projected).
+    fn dealias(&self, v: &mut [Vec<C64>; 3]) {
+        for comp in v.iter_mut() {
+            for (x, keep) in comp.iter_mut().zip(&self.keep) {
+                if !keep {
+                    *x = C64::default();
+                }
+            }
+        }
+    }
+
+    /// Whether the solver keeps the mode of flat index `i` (the 2/3 rule).
+    pub fn keeps(&self, i: usize) -> bool {
+        self.keep[i]
+    }
+
+    fn to_grid(&self, h: &[C64]) -> Vec<f64> {
+        let mut g = h.to_vec();
+        fft3(&self.plan, &mut g, true);
+        g.into_iter().map(|c| c.re).collect()
+    }
+
+    /// Grid velocities (x-fastest).
+    pub fn velocity(&self) -> [Vec<f64>; 3] {
+        [
+            self.to_grid(&self.u[0]),
+            self.to_grid(&self.u[1]),
+            self.to_grid(&self.u[2]),
+        ]
+    }
+
+    /// P[u × ω], dealiased.
+    fn nonlinear(&self, u: &[Vec<C64>; 3]) -> [Vec<C64>; 3] {
+        let cells = u[0].len();
+        // ω̂ = i k × û.
+        let w: [Vec<C64>; 3] = std::array::from_fn(|a| {
+            let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+            (0..cells)
+                .map(|i| (u[c][i].scale(self.k[b][i]) - u[b][i].scale(self.k[c][i])).times_i())
+                .collect()
+        });
+        let ug: [Vec<f64>; 3] = std::array::from_fn(|a| self.to_grid(&u[a]));
+        let wg: [Vec<f64>; 3] = std::array::from_fn(|a| self.to_grid(&w[a]));
+        let mut nl: [Vec<C64>; 3] = std::array::from_fn(|a| {
+            let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+            let mut g: Vec<C64> = (0..cells)
+                .map(|i| C64::new(ug[b][i] * wg[c][i] - ug[c][i] * wg[b][i], 0.0))
+                .collect();
+            fft3(&self.plan, &mut g, false);
+            for (v, keep) in g.iter_mut().zip(&self.keep) {
+                if !keep {
+                    *v = C64::default();
+                }
+            }
+            g
+        });
+        self.project(&mut nl);
+        nl
+    }
+
+    /// One step of Δt (Heun with the exact viscous factor).
+    pub fn step(&mut self, dt: f64) {
+        self.advance(dt, None);
+    }
+
+    /// One step of Δt with a body force per unit mass on the grid (x-fastest), held over the
+    /// step; its mean (k = 0) changes the fluid's momentum, the rest is projected and dealiased.
+    pub fn step_forced(&mut self, dt: f64, f: &[Vec<f64>; 3]) {
+        let mut fh: [Vec<C64>; 3] = std::array::from_fn(|a| {
+            let mut g: Vec<C64> = f[a].iter().map(|&x| C64::new(x, 0.0)).collect();
+            fft3(&self.plan, &mut g, false);
+            g
+        });
+        self.project(&mut fh);
+        // Forcing at modes the grid does not resolve is dropped; the mean (k = 0), the only
+        // mode that carries momentum, is kept.
+        self.dealias(&mut fh);
+        self.advance(dt, Some(&fh));
+    }
+
+    fn advance(&mut self, dt: f64, force: Option<&[Vec<C64>; 3]>) {
+        let e: Vec<f64> = self
+            .k2
+            .iter()
+            .map(|k2| (-self.nu * k2 * dt).exp())
+            .collect();
+        let add = |mut nl: [Vec<C64>; 3]| {
+            if let Some(f) = force {
+                for a in 0..3 {
+                    for (v, g) in nl[a].iter_mut().zip(&f[a]) {
+                        *v = *v + *g;
+                    }
+                }
+            }
+            nl
+        };
+        let n0 = add(self.nonlinear(&self.u));
+        let star: [Vec<C64>; 3] = std::array::from_fn(|a| {
+            (0..e.len())
+                .map(|i| (self.u[a][i] + n0[a][i].scale(dt)).scale(e[i]))
+                .collect()
+        });
+        let n1 = add(self.nonlinear(&star));
+        for a in 0..3 {
+            for i in 0..e.len() {
+                self.u[a][i] = (self.u[a][i] + n0[a][i].scale(0.5 * dt)).scale(e[i])
+                    + n1[a][i].scale(0.5 * dt);
+            }
+        }
+    }
+
+    /// Kinetic energy per unit mass, ½⟨|u|²⟩ over the box (Parseval).
+    pub fn energy(&self) -> f64 {
+        let cells = self.u[0].len() as f64;
+        0.5 * self.u.iter().flatten().map(|c| c.norm2()).sum::<f64>() / (cells * cells)
+    }
+
+    /// Mean enstrophy ⟨|ω|²⟩; dE/dt = −ν⟨|ω|²⟩ without forcing.
+    pub fn enstrophy(&self) -> f64 {
+        let cells = self.u[0].len() as f64;
+        (0..self.u[0].len())
+            .map(|i| self.k2[i] * (0..3).map(|a| self.u[a][i].norm2()).sum::<f64>())
+            .sum::<f64>()
+            / (cells * cells)
+    }
+
+    /// Largest |k·û| relative to the largest |k||û| (0 for a divergence-free field).
+    pub fn divergence(&self) -> f64 {
+        let (mut worst, mut scale) = (0.0f64, 0.0f64);
+        for i in 0..self.u[0].len() {
+            let kd = (0..3).fold(C64::default(), |s, a| s + self.u[a][i].scale(self.k[a][i]));
+            worst = worst.max(kd.norm2().sqrt());
+            let mag = (0..3).map(|a| self.u[a][i].norm2()).sum::<f64>().sqrt();
+            scale = scale.max(self.k2[i].sqrt() * mag);
+        }
+        if scale > 0.0 {
+            worst / scale
+        } else {
+            0.0
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn grid(n: usize, f: impl Fn(f64, f64, f64) -> [f64; 3]) -> [Vec<f64>; 3] {
+        let h = 2.0 * PI / n as f64;
+        let mut u = [
+            vec![0.0; n * n * n],
+            vec![0.0; n * n * n],
+            vec![0.0; n * n * n],
+        ];
+        for i in 0..n * n * n {
+            let (x, y, z) = (
+                (i % n) as f64 * h,
+                ((i / n) % n) as f64 * h,
+                (i / (n * n)) as f64 * h,
+            );
+            let v = f(x, y, z);
+            for (comp, val) in u.iter_mut().zip(v) {
+                comp[i] = val;
+            }
+        }
+        u
+    }
+
+    #[test]
+    fn taylor_green_decays_at_the_viscous_rate_and_stays_solenoidal() {
+        // 2-D Taylor-Green in the 2π box: u·∇u is a gradient, E(t) = E0 e^{−4νt}.
+        let (n, nu, dt) = (16, 0.05, 0.01);
+        let mut f = SpectralFluid::new(
+            n,
+            2.0 * PI,
+            nu,
+            grid(n, |x, y, _| [x.sin() * y.cos(), -x.cos() * y.sin(), 0.0]),
+        );
+        let e0 = f.energy();
+        assert!((e0 - 0.25).abs() < 1e-12, "E0 = {e0}");
+        for _ in 0..200 {
+            f.step(dt);
+        }
+        let want = e0 * (-4.0 * nu * 2.0).exp();
+        let rel = (f.energy() / want - 1.0).abs();
+        println!(
+            "Taylor-Green 16³, t = 2: E/E_exact − 1 = {rel:e}, divergence {:e}",
+            f.divergence()
+        );
+        assert!(rel < 1e-6, "energy off by {rel:e}");
+        assert!(f.divergence() < 1e-12);
+    }
+
+    #[test]
+    fn three_d_taylor_green_dissipates_at_minus_nu_enstrophy() {
+        // The 3-D vortex is not an exact solution; its energy budget is dE/dt = −ν⟨|ω|²⟩ because the
+        // dealiased nonlinear term conserves energy. Central difference against the enstrophy.
+        let (n, nu, dt) = (16, 0.1, 2e-3);
+        let mut f = SpectralFluid::new(
+            n,
+            2.0 * PI,
+            nu,
+            grid(n, |x, y, z| {
+                [
+                    x.sin() * y.cos() * z.cos(),
+                    -x.cos() * y.sin() * z.cos(),
+                    0.0,
+                ]
+            }),
+        );
+        for _ in 0..100 {
+            f.step(dt);
+        }
+        let e_prev = f.energy();
+        let om = f.enstrophy();
+        f.step(dt);
+        let om1 = f.enstrophy();
+        let rate = (f.energy() - e_prev) / dt;
+        let want = -nu * 0.5 * (om + om1);
+        let rel = (rate / want - 1.0).abs();
+        println!(
+            "3-D Taylor-Green: dE/dt {rate:e} vs −ν⟨ω²⟩ {want:e} ({rel:e}); divergence {:e}",
+            f.divergence()
+        );
+        assert!(rel < 1e-4, "energy budget off by {rel:e}");
+        assert!(f.divergence() < 1e-12);
+    }
+}
