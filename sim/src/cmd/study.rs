@@ -1,6 +1,6 @@
 //! `grains study accuracy --case collision|cooling|shear`: what accuracy costs in time. Sweeps the
 //! knobs a user turns (steps per contact time, stiffness k* over four decades at fixed physical
-//! cohesion and over six with the cohesion rescaled so Π is held, steps per well crossing; for the cooling gas steps per contact and k*), measures for
+//! cohesion and over six with the cohesion rescaled so Π is held, steps per well crossing; for the cooling gas steps per contact, k* and the neighbour skin), measures for
 //! every point the error against a reference and the cost (steps and wall-clock seconds per unit
 //! simulated time, in this process), and writes a table (stdout, CSV, Arrow IPC, and Parquet through
 //! `grains-record parquet` when it is installed) and a log-log PNG
@@ -171,13 +171,14 @@ const COOLING: &str = "name = \"study-cooling\"\nkind = \"cooling\"\nseed = 7\n[
 [particles]\ncount = 2000\ndiameter = 1.0\ndensity = 1.0\n[initial]\nplacement = \"random\"\ntemperature = 1.0\n\
 [effects.contact]\nmodel = \"lsd\"\nstiffness = STIFF\nrestitution = 0.7\n\
 [effects.cohesion]\nmodel = \"vdw_well\"\nha0 = 2.4\nd0_ratio = 100.0\ncutoff = 10.0\n\
-[time]\nduration = 2.5\nsteps_per_contact = SPC\nsteps_per_well = 10.0\n";
+[time]\nduration = 2.5\nsteps_per_contact = SPC\nsteps_per_well = 10.0\nskin = SKIN\n";
 
 /// T(t) and ⟨Z⟩(t) at 50 sample times of a cooling run, with its cost.
-fn cooling_run(k: f64, spc: f64) -> anyhow::Result<(Vec<f64>, Vec<f64>, Cost)> {
+fn cooling_run(k: f64, spc: f64, skin: f64) -> anyhow::Result<(Vec<f64>, Vec<f64>, Cost)> {
     let text = COOLING
         .replace("STIFF", &format!("{k:e}"))
-        .replace("SPC", &format!("{spc:?}"));
+        .replace("SPC", &format!("{spc:?}"))
+        .replace("SKIN", &format!("{skin:?}"));
     let mut b = Scene::parse("study-cooling.toml", &text)
         .map_err(|e| anyhow::anyhow!("{e}"))?
         .build()
@@ -206,7 +207,7 @@ fn cooling_run(k: f64, spc: f64) -> anyhow::Result<(Vec<f64>, Vec<f64>, Cost)> {
 
 fn cooling_points() -> anyhow::Result<Vec<Point>> {
     // Reference: the stiffest, finest run of the same seed.
-    let (t_ref, z_ref, _) = cooling_run(1e6, 100.0)?;
+    let (t_ref, z_ref, _) = cooling_run(1e6, 100.0, 0.1)?;
     let err = |t: &[f64], z: &[f64]| {
         let m = t.len().min(t_ref.len());
         let et = (0..m).map(|i| (t[i] / t_ref[i] - 1.0).powi(2)).sum::<f64>() / m as f64;
@@ -214,8 +215,8 @@ fn cooling_points() -> anyhow::Result<Vec<Point>> {
         (et.sqrt(), ez.sqrt())
     };
     let mut out = Vec::new();
-    let mut add = |sweep, knob: &str, value, k, spc| -> anyhow::Result<()> {
-        let (t, z, cost) = cooling_run(k, spc)?;
+    let mut add = |sweep, knob: &str, value, k, spc, skin| -> anyhow::Result<()> {
+        let (t, z, cost) = cooling_run(k, spc, skin)?;
         let (et, ez) = err(&t, &z);
         println!("  cooling {knob} = {value}: rms T error {et:.3e}, rms <Z> error {ez:.3e}");
         out.push(Point {
@@ -234,10 +235,23 @@ fn cooling_points() -> anyhow::Result<Vec<Point>> {
             spc,
             1e5,
             spc,
+            0.1,
         )?;
     }
     for k in [1e4, 1e5, 3e5] {
-        add("stiffness", "k* (50 steps per contact)", k, k, 50.0)?;
+        add("stiffness", "k* (50 steps per contact)", k, k, 50.0, 0.1)?;
+    }
+    // The neighbour skin changes only the cost: beyond-contact pairs are never lost at a
+    // rebuild, so the error is that of its (k*, Δt) point.
+    for skin in [0.02, 0.3, 1.0] {
+        add(
+            "skin",
+            "neighbour skin [D] (k* = 1e5, 50 steps per contact)",
+            skin,
+            1e5,
+            50.0,
+            skin,
+        )?;
     }
     Ok(out)
 }
