@@ -173,16 +173,29 @@ const COOLING: &str = "name = \"study-cooling\"\nkind = \"cooling\"\nseed = 7\n[
 [effects.cohesion]\nmodel = \"vdw_well\"\nha0 = 2.4\nd0_ratio = 100.0\ncutoff = 10.0\n\
 [time]\nduration = 2.5\nsteps_per_contact = SPC\nsteps_per_well = 10.0\nskin = SKIN\n";
 
-/// T(t) and ⟨Z⟩(t) at 50 sample times of a cooling run, with its cost.
-fn cooling_run(k: f64, spc: f64, skin: f64) -> anyhow::Result<(Vec<f64>, Vec<f64>, Cost)> {
-    let text = COOLING
+/// A study scene from its template: stiffness k* (STIFF), steps per contact (SPC), skin (SKIN).
+fn study_scene(
+    name: &str,
+    template: &str,
+    k: f64,
+    spc: f64,
+    skin: Option<f64>,
+) -> anyhow::Result<grains_core::scene::Built> {
+    let mut text = template
         .replace("STIFF", &format!("{k:e}"))
-        .replace("SPC", &format!("{spc:?}"))
-        .replace("SKIN", &format!("{skin:?}"));
-    let mut b = Scene::parse("study-cooling.toml", &text)
+        .replace("SPC", &format!("{spc:?}"));
+    if let Some(skin) = skin {
+        text = text.replace("SKIN", &format!("{skin:?}"));
+    }
+    Scene::parse(name, &text)
         .map_err(|e| anyhow::anyhow!("{e}"))?
         .build()
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+        .map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// T(t) and ⟨Z⟩(t) at 50 sample times of a cooling run, with its cost.
+fn cooling_run(k: f64, spc: f64, skin: f64) -> anyhow::Result<(Vec<f64>, Vec<f64>, Cost)> {
+    let mut b = study_scene("study-cooling.toml", COOLING, k, spc, Some(skin))?;
     let (n, t_end, dt) = (b.world.particles.len() as f64, 2.5, b.stepper.dt);
     let mut temp = Vec::new();
     let mut z = Vec::new();
@@ -264,13 +277,7 @@ const SHEAR: &str = "name = \"study-shear\"\nkind = \"shear\"\nseed = 5\n[domain
 /// Steady shear stress τ/(ρD²γ̇²) of a smooth sheared packing (mean over strain 3..25, every
 /// 50 steps; standard error of 5 blocks), with its cost (ch4 §2.1, the stress the step keeps).
 fn shear_run(k: f64, spc: f64) -> anyhow::Result<(f64, f64, Cost)> {
-    let text = SHEAR
-        .replace("STIFF", &format!("{k:e}"))
-        .replace("SPC", &format!("{spc:?}"));
-    let mut b = Scene::parse("study-shear.toml", &text)
-        .map_err(|e| anyhow::anyhow!("{e}"))?
-        .build()
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut b = study_scene("study-shear.toml", SHEAR, k, spc, None)?;
     let dt = b.stepper.dt;
     let (strain0, strain1) = (3.0, 25.0);
     let wall = Instant::now();
