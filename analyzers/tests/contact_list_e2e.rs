@@ -1,8 +1,9 @@
 //! Hard case (issue: accuracy and hard cases): the contact part of the stress a sheared run
 //! publishes equals an independent recomputation from the contact list recorded in the same
 //! frames, σ_ab = (1/V) Σ_pairs r_a F_b with r = x_i − x_j at the frame's Lees-Edwards images,
-//! for the normal and the tangential parts; and the per-kind particle forces are the sums of the
-//! pair forces (Newton's third law pair by pair).
+//! for the normal and the tangential parts; the per-particle virial of the `stress` analyzer
+//! adds up to the same; and the per-kind particle forces are the sums of the pair forces
+//! (Newton's third law pair by pair).
 
 use grains_core::domain::PeriodicBox;
 use grains_core::Vec3;
@@ -104,6 +105,21 @@ fn contact_stress_equals_the_recomputation_from_the_recorded_contact_list() {
                     (s[k] - published[i]).norm() <= 1e-9 * fscale,
                     "particle {i} kind {k}"
                 );
+            }
+        }
+        // The per-particle virial (stress/atom) adds up to V × the published pair stress.
+        let atoms = grains_analyzers::analyzers::stress::per_particle_virial(&f.pos, pairs, &dom);
+        let vol = dom.volume();
+        for (kind, published) in [&stress.stress.normal, &stress.stress.tangential]
+            .into_iter()
+            .enumerate()
+        {
+            for (c, (a, b)) in [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)]
+                .into_iter()
+                .enumerate()
+            {
+                let sum: f64 = atoms[kind].iter().map(|v| v[c]).sum();
+                worst = worst.max(rel(sum / vol, published[a][b], scale));
             }
         }
         frames += 1;

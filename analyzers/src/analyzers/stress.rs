@@ -9,6 +9,8 @@
 //! pressure of each part, I = γ̇ D sqrt(ρ/P), sigma* = τ D³/Φ_vdW (cohesive runs), the viscous
 //! heating rate τ γ̇ V, the dissipation rate between this frame and the last (dashpot + friction
 //! counters), the shear-work rate from the boundary counter, and the cumulative counters.
+//! With the contact list in the frames (`[output] forces`), also `analysis/stress/atom`: the
+//! per-particle virial by kind ([`per_particle_virial`]).
 
 use crate::analyzer::{Analyzer, AnalyzerError, FrameCtx, Output, RunInfo};
 use crate::table::Table;
@@ -165,12 +167,59 @@ impl Analyzer for Stress {
             .f64("kinetic_peculiar", vec![e.kinetic_peculiar])
             .f64("cohesive_energy", vec![e.cohesive])
             .output("stress", ctx.header)?;
-        Ok(vec![out])
+        let mut outs = vec![out];
+        if let Some(pairs) = ctx.frame.pairs.as_ref() {
+            outs.push(per_particle_table(ctx, pairs)?);
+        }
+        Ok(outs)
     }
 
     fn summary(&self) -> Option<String> {
         self.summary.clone()
     }
+}
+
+/// Per-particle virial by kind, as LAMMPS `compute stress/atom` splits it: each pair gives half
+/// of r ⊗ F to each of its particles, s_i = ½ Σ_j r_ij ⊗ F_ij [N m] (r = x_i − x_j at the frame's
+/// images, F the force on i), so Σ_i s_i = V × the pair part of the published stress. From the
+/// contact list the step published (frames with `[output] forces`); components xx yy zz xy xz yz.
+pub fn per_particle_virial(
+    pos: &[grains_core::Vec3],
+    pairs: &[grains_core::step::PairForce],
+    domain: &grains_core::domain::PeriodicBox,
+) -> [Vec<[f64; 6]>; 3] {
+    let n = pos.len();
+    let mut s = [vec![[0.0; 6]; n], vec![[0.0; 6]; n], vec![[0.0; 6]; n]];
+    const AB: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
+    for p in pairs {
+        let (i, j) = (p.i as usize, p.j as usize);
+        let r = domain.min_image(pos[i] - pos[j]);
+        for (kind, f) in [p.normal, p.tangential, p.cohesion].iter().enumerate() {
+            for (c, &(a, b)) in AB.iter().enumerate() {
+                let h = 0.5 * r[a] * f[b];
+                s[kind][i][c] += h;
+                s[kind][j][c] += h;
+            }
+        }
+    }
+    s
+}
+
+fn per_particle_table(
+    ctx: &FrameCtx<'_>,
+    pairs: &[grains_core::step::PairForce],
+) -> Result<Output, AnalyzerError> {
+    let s = per_particle_virial(&ctx.frame.pos, pairs, &ctx.domain());
+    let mut t = Table::new().u64("id", ctx.frame.id.clone());
+    for (kind, name) in ["normal", "tangential", "cohesion"].iter().enumerate() {
+        for (c, comp) in ["xx", "yy", "zz", "xy", "xz", "yz"].iter().enumerate() {
+            t = t.f64(
+                &format!("{name}_{comp}"),
+                s[kind].iter().map(|v| v[c]).collect(),
+            );
+        }
+    }
+    t.output("stress/atom", ctx.header)
 }
 
 #[cfg(test)]
