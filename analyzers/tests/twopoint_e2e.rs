@@ -94,6 +94,30 @@ fn launched_twopoint_gets_forces_and_closes_its_budgets_offline() {
         println!("{q}: relative residual {last:e} (sharp bins: {sharp:e})");
         assert!(last < 1e-4, "moment {q}: {last:e}");
     }
+    // dT/dt = ΣA·w/(3N²) = (2/3N)Σu′·a (twopoint, at each frame) against the cooling analyzer's
+    // (T_n − T_{n−1})/Δt over the same recorded frames: the trapezoid of the first over a step
+    // equals the second to O(Δt²) under velocity Verlet.
+    let cool = d.join("cool");
+    let o = Command::new(env!("CARGO_BIN_EXE_grains-analyze"))
+        .args(["cooling", "--from"])
+        .arg(d.join(&run).join("run.mcap"))
+        .arg("--out")
+        .arg(&cool)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fd = column(&cool.join(&run).join("analysis_cooling.arrow"), "dT_dt");
+    let tp = column(&summary, "dT_dt");
+    assert_eq!(fd.len(), tp.len());
+    let (mut num, mut den) = (0.0, 0.0);
+    for n in 1..tp.len() {
+        let trap = 0.5 * (tp[n] + tp[n - 1]);
+        num += (fd[n] - trap).powi(2);
+        den += trap * trap;
+    }
+    let rel = (num / den).sqrt();
+    println!("dT/dt from the pair sums vs the cooling analyzer: rms relative difference {rel:e}");
+    assert!(rel < 2e-3, "dT/dt differs by {rel:e}");
     let budget = out.join(&run).join("analysis_twopoint_budget.arrow");
     let direct = column(&budget, "contact_direct_integral");
     assert!(
