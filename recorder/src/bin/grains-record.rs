@@ -136,6 +136,10 @@ fn record(a: RecordArgs) -> Result<ExitCode> {
     // Runs whose run/end arrived, waiting for messages of other topics still in flight.
     let mut ending: HashMap<String, (grains_stream::schema::run_end::RunEnd, std::time::Instant)> =
         HashMap::new();
+    // When each run's last message arrived: a complete run is closed only after a quiet spell,
+    // so the analyzers' last tables (published after they read the final frame, which can be
+    // after run/end) are stored too.
+    let mut last_msg: HashMap<String, std::time::Instant> = HashMap::new();
     let stop = {
         let f = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
         let g = f.clone();
@@ -160,6 +164,7 @@ fn record(a: RecordArgs) -> Result<ExitCode> {
                     runs.insert(run.clone(), RunRecording::create(&a.dir, &run)?);
                     tracing::info!("recording {run} into {}", a.dir.join(&run).display());
                 }
+                last_msg.insert(run.clone(), std::time::Instant::now());
                 let key = format!("grains/{}/{}", m.header.run_id, m.header.stream);
                 let rec = runs.get_mut(&run).expect("inserted above");
                 if let Some(end) = rec.store(&key, &m, &raw)? {
@@ -177,7 +182,10 @@ fn record(a: RecordArgs) -> Result<ExitCode> {
         let done: Vec<String> = ending
             .iter()
             .filter(|(id, (end, since))| {
-                runs.get(*id).is_none_or(|r| r.complete(end))
+                let quiet = last_msg
+                    .get(*id)
+                    .is_none_or(|t| t.elapsed() > Duration::from_millis(1500));
+                (quiet && runs.get(*id).is_none_or(|r| r.complete(end)))
                     || since.elapsed() > Duration::from_secs(10)
             })
             .map(|(id, _)| id.clone())
