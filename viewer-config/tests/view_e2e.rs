@@ -195,6 +195,9 @@ fn a_viewer_killed_mid_run_leaves_the_run_complete() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
+    // Two subscribers: the viewer started above and the recorder the run launches, so the run
+    // starts only when both follow it (with one, the viewer alone could let it start before the
+    // recorder connected, and the recording would miss run/start).
     let mut sim = Command::new(bin("grains"))
         .args([
             "run",
@@ -202,7 +205,7 @@ fn a_viewer_killed_mid_run_leaves_the_run_complete() {
             "--run-id",
             &run,
             "--wait-subscribers",
-            "1",
+            "2",
         ])
         .arg("--record")
         .arg(&d)
