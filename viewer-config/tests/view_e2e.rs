@@ -188,11 +188,12 @@ fn live_and_replayed_recordings_hold_the_run() {
 fn a_viewer_killed_mid_run_leaves_the_run_complete() {
     let d = tmp("killed");
     let run = format!("view-kill-{}", std::process::id());
+    let log = d.join("viewer.log");
     let mut viewer = Command::new(bin("grains-view"))
         .args(["--run", &run, "--save"])
         .arg(d.join("v.rrd"))
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(std::fs::File::create(&log).unwrap())
         .spawn()
         .unwrap();
     // Two subscribers: the viewer started above and the recorder the run launches, so the run
@@ -213,7 +214,19 @@ fn a_viewer_killed_mid_run_leaves_the_run_complete() {
         .stdout(Stdio::null())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(700));
+    // Kill the viewer once it draws the run (it logs "drawing run" at run/start), mid-run.
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_to_string(&log)
+        .unwrap_or_default()
+        .contains("drawing run")
+    {
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "the viewer never saw the run"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(300));
     viewer.kill().unwrap();
     viewer.wait().unwrap();
     let st = sim.wait().unwrap();
