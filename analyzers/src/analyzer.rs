@@ -66,16 +66,9 @@ pub struct RunInfo {
 impl RunInfo {
     /// From a decoded `run/start`.
     pub fn new(start: RunStart) -> Result<Self, AnalyzerError> {
-        let rate = start
-            .params
-            .iter()
-            .find(|p| p.name == "gamma_dot")
-            .map_or(0.0, |p| p.value);
-        let domain = PeriodicBox::sheared(Vec3::from(start.box_l), rate).map_err(|e| {
-            AnalyzerError::Frame {
-                analyzer: "harness",
-                message: format!("run/start box: {e}"),
-            }
+        let domain = start.domain().map_err(|e| AnalyzerError::Frame {
+            analyzer: "harness",
+            message: format!("run/start box: {e}"),
         })?;
         Ok(Self { start, domain })
     }

@@ -139,7 +139,7 @@ fn torus_sum_rules_and_parity_are_exact() {
     let (n, l) = (300, 9.0);
     let f = random_frame(n, l, 1.7, 11);
     let domain = PeriodicBox::cube(l).unwrap();
-    let inp = PairInputs::new(&f, M_R, L_REF).unwrap();
+    let inp = PairInputs::new(&f, &f.vel, M_R, L_REF).unwrap();
     let tor = torus(&inp, &domain, 6);
     let tot = tor.total();
     let nf = n as f64;

@@ -129,14 +129,7 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
         streams::PARTICLES,
         step0,
         time0,
-        &particles::encode_with(
-            &b.world.particles,
-            b.forces
-                .then(|| b.stepper.forces().by_kind.as_ref())
-                .flatten(),
-            frame_pairs(b).as_deref(),
-            frame_stress(b, tangential0).as_ref(),
-        )?,
+        &frame_batch(b, tangential0)?,
     )?;
 
     let mut sink = Events {
@@ -306,9 +299,20 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
     Ok(status)
 }
 
-/// The contact list with pair forces of the current state (None unless asked for).
-fn frame_pairs(b: &Built) -> Option<Vec<grains_core::step::PairForce>> {
-    b.contacts.then(|| b.stepper.pair_forces()).flatten()
+/// The `frame/particles` batch of the current state: the per-kind forces and the contact list
+/// when the run publishes them, and the step's stress and energies when the scene asked.
+fn frame_batch(b: &Built, tangential0: f64) -> anyhow::Result<arrow::array::RecordBatch> {
+    let forces = b
+        .forces
+        .then(|| b.stepper.forces().by_kind.as_ref())
+        .flatten();
+    let pairs = b.contacts.then(|| b.stepper.pair_forces()).flatten();
+    Ok(particles::encode_with(
+        &b.world.particles,
+        forces,
+        pairs.as_deref(),
+        frame_stress(b, tangential0).as_ref(),
+    )?)
 }
 
 /// The step's stress and energies of the current state (None unless the scene asked).
@@ -359,14 +363,7 @@ fn publish_frame(
         streams::PARTICLES,
         step,
         time,
-        &particles::encode_with(
-            &b.world.particles,
-            b.forces
-                .then(|| b.stepper.forces().by_kind.as_ref())
-                .flatten(),
-            frame_pairs(b).as_deref(),
-            frame_stress(b, tangential0).as_ref(),
-        )?,
+        &frame_batch(b, tangential0)?,
     )?;
     Ok(())
 }

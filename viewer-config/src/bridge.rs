@@ -121,12 +121,7 @@ impl Bridge {
     }
 
     fn start(&mut self, s: RunStart) -> anyhow::Result<()> {
-        let rate = s
-            .params
-            .iter()
-            .find(|p| p.name == "gamma_dot")
-            .map_or(0.0, |p| p.value);
-        let domain = PeriodicBox::sheared(Vec3::from(s.box_l), rate)?;
+        let domain = s.domain()?;
         if self.opts.blueprint {
             blueprint::send(&self.rec, &s.kind)?;
         }

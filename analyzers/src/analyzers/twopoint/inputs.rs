@@ -40,7 +40,7 @@ pub struct PairInputs<'a> {
     pub inv_m: Vec<f64>,
     /// Contact-list rows: pairs of particle i are `row[i]..row[i+1]` of `pairs` (sorted by j).
     row: Vec<usize>,
-    pairs: Vec<PairForce>,
+    pairs: &'a [PairForce],
 }
 
 /// Per-pair quantities (unordered pair i < j, r = x_i − x_j nearest image).
@@ -59,9 +59,10 @@ pub struct PairState {
 }
 
 impl<'a> PairInputs<'a> {
-    /// From a frame that carries per-kind forces and the contact list; `m_r`, `l_ref` from the
-    /// run. None when the frame carries no forces.
-    pub fn new(f: &'a Frame, m_r: f64, l_ref: f64) -> Option<Self> {
+    /// From a frame that carries per-kind forces and the contact list, with the velocities the
+    /// statistics use (`vel`: the frame's, or peculiar ones in sheared runs); `m_r`, `l_ref` from
+    /// the run. None when the frame carries no forces.
+    pub fn new(f: &'a Frame, vel: &'a [Vec3], m_r: f64, l_ref: f64) -> Option<Self> {
         let k = f.forces.as_ref()?;
         let inv_m: Vec<f64> = f
             .radius
@@ -70,10 +71,10 @@ impl<'a> PairInputs<'a> {
             .collect();
         let scale =
             |v: &[Vec3]| -> Vec<Vec3> { v.iter().zip(&inv_m).map(|(f, im)| f * *im).collect() };
-        let pairs = f.pairs.clone().unwrap_or_default();
+        let pairs = f.pairs.as_deref().unwrap_or_default();
         let n = f.pos.len();
         let mut row = vec![0usize; n + 1];
-        for p in &pairs {
+        for p in pairs {
             row[p.i as usize + 1] += 1;
         }
         for i in 0..n {
@@ -81,7 +82,7 @@ impl<'a> PairInputs<'a> {
         }
         Some(Self {
             pos: &f.pos,
-            vel: &f.vel,
+            vel,
             acc: [
                 scale(&k.contact),
                 scale(&k.cohesion),

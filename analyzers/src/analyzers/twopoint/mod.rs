@@ -234,9 +234,8 @@ impl Analyzer for TwoPoint {
     fn compute(&mut self, ctx: &FrameCtx<'_>) -> Result<Vec<Output>, AnalyzerError> {
         let f = ctx.frame;
         let domain = ctx.domain();
-        let mut frame_view = f.clone();
-        frame_view.vel = ctx.velocities().into_owned();
-        let inp = PairInputs::new(&frame_view, self.m_r, self.l_ref)
+        let vel = ctx.velocities();
+        let inp = PairInputs::new(f, &vel, self.m_r, self.l_ref)
             .ok_or_else(|| no_forces(&ctx.run.start.run_id))?;
         let half = 0.5 * domain.lengths().min();
         let r_max = (self.o.r_max * self.d).min(half);
@@ -392,12 +391,12 @@ impl Analyzer for TwoPoint {
         out.push(tab.output("twopoint/sharp", ctx.header)?);
 
         // Summary: single-point link dT/dt = (2/3N) Σ u'·a (equal masses; ch7 §C 2).
-        let mean_u: Vec3 = frame_view.vel.iter().sum::<Vec3>() / n;
+        let mean_u: Vec3 = vel.iter().sum::<Vec3>() / n;
         let dtdt = 2.0 / (3.0 * n)
             * (0..f.pos.len())
                 .map(|i| {
                     let a: Vec3 = inp.acc.iter().map(|k| k[i]).sum();
-                    (frame_view.vel[i] - mean_u).dot(&a)
+                    (vel[i] - mean_u).dot(&a)
                 })
                 .sum::<f64>();
         for m in 0..NQ {
@@ -405,7 +404,7 @@ impl Analyzer for TwoPoint {
         }
         let mut tab = Table::new()
             .f64("time", vec![t])
-            .f64("temperature", vec![equal_mass_temperature(&frame_view.vel)])
+            .f64("temperature", vec![equal_mass_temperature(&vel)])
             .f64("dT_dt", vec![dtdt])
             .u64("frames_in_window", vec![self.frames_in_window])
             .f64("r_max", vec![r_max])

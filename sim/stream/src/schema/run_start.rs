@@ -66,6 +66,21 @@ pub struct RunStart {
     pub warnings: Vec<String>,
 }
 
+impl RunStart {
+    /// The run's periodic box: Lees-Edwards at the resolved `gamma_dot` when the run shears, the
+    /// plain box otherwise (images at t = 0; `set_time` moves them to a frame's time).
+    pub fn domain(
+        &self,
+    ) -> Result<grains_core::domain::PeriodicBox, grains_core::domain::DomainError> {
+        let rate = self
+            .params
+            .iter()
+            .find(|p| p.name == "gamma_dot")
+            .map_or(0.0, |p| p.value);
+        grains_core::domain::PeriodicBox::sheared(grains_core::Vec3::from(self.box_l), rate)
+    }
+}
+
 /// Encodes the description.
 pub fn encode(r: &RunStart) -> Result<RecordBatch, SchemaError> {
     let mut m = HashMap::new();
