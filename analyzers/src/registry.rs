@@ -7,6 +7,8 @@ use crate::analyzers::{
     clusters::Clusters,
     cooling::Cooling,
     entropy::Entropy,
+    fluid::Fluid,
+    gas_solid::GasSolid,
     pairs::Pairs,
     stress::Stress,
     temperature::Temperature,
@@ -33,7 +35,7 @@ pub struct Options {
     /// contact times before is a re-collision, not counted in `collisions_new`.
     #[arg(long, default_value_t = 50.0)]
     pub recontact_window: f64,
-    /// temperature: frames in the steady-state window (a window whose drift is within twice
+    /// temperature, gas_solid: frames in the steady-state (drag plateau) window (a window whose drift is within twice
     /// its standard error marks the flow steady; averages start there), >= 4.
     #[arg(long, default_value_t = 20)]
     pub steady_window: usize,
@@ -136,6 +138,16 @@ pub const ANALYZERS: &[Entry] = &[
         name: "entropy",
         summary: "excess two-body entropy S2(r) from g(r), sub-volume count entropy vs Poisson and binomial (ch4 App. J)",
         build: |o| Ok(Box::new(Entropy::new(o.r_max, o.dr, o.test_volumes)?)),
+    },
+    Entry {
+        name: "gas_solid",
+        summary: "T(t) vs the mean-field ODE (ch8 eq. 8.2), T along/across the drive, mean slip, global drag F and its plateau (ch8-9 §4)",
+        build: |o| Ok(Box::new(GasSolid::new(o.steady_window)?)),
+    },
+    Entry {
+        name: "fluid",
+        summary: "fluid and particle kinetic energy, viscous dissipation, interphase drag power, drive power, energy-budget residual (ch8-9 §0.2)",
+        build: |_| Ok(Box::new(Fluid::new())),
     },
     Entry {
         name: "twopoint",

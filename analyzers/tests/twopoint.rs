@@ -61,7 +61,7 @@ fn random_frame(n: usize, l: f64, t: f64, seed: u64) -> Frame {
         .map(|_| Vec3::new(rng.uniform() * l, rng.uniform() * l, rng.uniform() * l))
         .collect();
     let vel = (0..n).map(|_| v3(t.sqrt(), &mut rng)).collect();
-    let mut kinds: Vec<Vec<Vec3>> = (0..4)
+    let mut kinds: Vec<Vec<Vec3>> = (0..5)
         .map(|_| (0..n).map(|_| v3(1.0, &mut rng)).collect())
         .collect();
     for k in kinds.iter_mut() {
@@ -82,9 +82,11 @@ fn random_frame(n: usize, l: f64, t: f64, seed: u64) -> Frame {
             cohesion: kinds[1].clone(),
             friction: kinds[2].clone(),
             body: kinds[3].clone(),
+            hydro: kinds[4].clone(),
         }),
         pairs: None,
         stress: None,
+        hydro: None,
     }
 }
 

@@ -35,13 +35,22 @@ pub fn file_of(stream: &str) -> Option<String> {
 }
 
 /// The batch with the header's `seq`, `step`, `time` prepended, without schema metadata (it
-/// varies per message).
+/// varies per message). A header column whose name the batch uses too (an analyzer's own
+/// `time`) is written as `header_<name>`, so every column name stays unique.
 fn with_header(m: &Message) -> Result<RecordBatch> {
     let n = m.batch.num_rows();
+    let schema = m.batch.schema();
+    let name = |h: &str| {
+        if schema.column_with_name(h).is_some() {
+            format!("header_{h}")
+        } else {
+            h.to_string()
+        }
+    };
     let mut fields = vec![
-        Field::new("seq", DataType::UInt64, false),
-        Field::new("step", DataType::UInt64, false),
-        Field::new("time", DataType::Float64, false),
+        Field::new(name("seq"), DataType::UInt64, false),
+        Field::new(name("step"), DataType::UInt64, false),
+        Field::new(name("time"), DataType::Float64, false),
     ];
     let mut cols: Vec<ArrayRef> = vec![
         Arc::new(UInt64Array::from(vec![m.header.seq; n])),
@@ -134,4 +143,44 @@ pub fn arrow_file_to_parquet(src: &Path, dst: &Path) -> Result<usize> {
     w.close()
         .with_context(|| format!("closing {}", dst.display()))?;
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grains_stream::header::Header;
+
+    #[test]
+    fn header_columns_never_repeat_a_batch_column() {
+        let batch = RecordBatch::try_new(
+            Arc::new(Schema::new(vec![
+                Field::new("time", DataType::Float64, false),
+                Field::new("T", DataType::Float64, false),
+            ])),
+            vec![
+                Arc::new(Float64Array::from(vec![2.5])),
+                Arc::new(Float64Array::from(vec![0.3])),
+            ],
+        )
+        .unwrap();
+        let m = Message {
+            header: Header {
+                run_id: "r".into(),
+                stream: "analysis/temperature".into(),
+                seq: 4,
+                step: 100,
+                time: 2.5,
+                wall_time: 0.0,
+            },
+            batch,
+        };
+        let out = with_header(&m).unwrap();
+        let names: Vec<String> = out
+            .schema()
+            .fields()
+            .iter()
+            .map(|f| f.name().clone())
+            .collect();
+        assert_eq!(names, ["seq", "step", "header_time", "time", "T"]);
+    }
 }

@@ -5,12 +5,14 @@
 use anyhow::Context;
 use grains_core::scene::Built;
 use grains_core::step::{ContactEvent, StepSink};
+use grains_core::Vec3;
 use grains_stream::bus::Outlet;
 use grains_stream::schema::checkpoint::Checkpoint;
+use grains_stream::schema::frame_hydro::FrameHydro;
 use grains_stream::schema::frame_stress::{FrameEnergy, FrameStress};
 use grains_stream::schema::run_end::{RunEnd, Status};
 use grains_stream::schema::run_start::{Param, RunStart};
-use grains_stream::schema::{checkpoint, contacts, log, particles, run_end, run_start};
+use grains_stream::schema::{checkpoint, contacts, fluid, log, particles, run_end, run_start};
 use grains_stream::topic::streams;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -131,6 +133,9 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
         time0,
         &frame_batch(b, tangential0)?,
     )?;
+    if let Some(batch) = fluid_batch(b)? {
+        out.send(streams::FLUID, step0, time0, &batch)?;
+    }
 
     let mut sink = Events {
         on: true,
@@ -167,7 +172,10 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
             Ok(r) => {
                 if k % o.every == 0 || k == o.steps {
                     let (w, step, time) = (&b.world, b.world.step, b.world.time);
-                    if let Err(e) = publish_frame(out, b, &mut sink, step, time, tangential0) {
+                    let fluid_due = (k / o.every).is_multiple_of(b.fluid_every.max(1));
+                    if let Err(e) =
+                        publish_frame(out, b, &mut sink, step, time, tangential0, fluid_due)
+                    {
                         status = Status::Failed;
                         message = format!("publishing failed at step {step}: {e:#}");
                         break;
@@ -299,6 +307,56 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
     Ok(status)
 }
 
+/// Streams a run publishes besides the fixed ones: `frame/fluid` when the scene has a fluid.
+pub fn extra_streams(b: &Built) -> Vec<&'static str> {
+    if b.stepper.fluid().is_some() {
+        vec![streams::FLUID]
+    } else {
+        Vec::new()
+    }
+}
+
+/// The fluid's state and exchanges of the current step (None without a fluid).
+fn frame_hydro(b: &Built) -> Option<FrameHydro> {
+    let f = b.stepper.fluid()?;
+    let c = f.counters();
+    let drag: Vec3 = f.drag().iter().sum();
+    Some(FrameHydro {
+        mean_u: f.mean_velocity().into(),
+        energy: f.energy(),
+        momentum: (f.momentum() + f.pending_momentum()).into(),
+        drag: drag.into(),
+        drive: f.acceleration().into(),
+        drag_on_particles: c.drag_on_particles,
+        drag_on_fluid: c.drag_on_fluid,
+        viscous: c.viscous,
+        drive_on_particles: c.drive_on_particles,
+        drive_on_fluid: c.drive_on_fluid,
+        fluid_steps: c.fluid_steps as f64,
+        pair_energy: b
+            .stepper
+            .kernel()
+            .energy(&b.world.particles, &b.world.domain)
+            .total(),
+    })
+}
+
+/// The `frame/fluid` batch: the grid velocity as f32.
+fn fluid_batch(b: &Built) -> anyhow::Result<Option<arrow::array::RecordBatch>> {
+    let Some(f) = b.stepper.fluid() else {
+        return Ok(None);
+    };
+    let n = f.fluid().n();
+    let h = f.fluid().l / n as f64;
+    let u = f.velocity();
+    let frame = fluid::FluidFrame {
+        n: [n; 3],
+        spacing: [h; 3],
+        u: std::array::from_fn(|a| u[a].iter().map(|&x| x as f32).collect()),
+    };
+    Ok(Some(fluid::encode(&frame)?))
+}
+
 /// The `frame/particles` batch of the current state: the per-kind forces and the contact list
 /// when the run publishes them, and the step's stress and energies when the scene asked.
 fn frame_batch(b: &Built, tangential0: f64) -> anyhow::Result<arrow::array::RecordBatch> {
@@ -312,6 +370,7 @@ fn frame_batch(b: &Built, tangential0: f64) -> anyhow::Result<arrow::array::Reco
         forces,
         pairs.as_deref(),
         frame_stress(b, tangential0).as_ref(),
+        frame_hydro(b).as_ref(),
     )?)
 }
 
@@ -351,6 +410,7 @@ fn publish_frame(
     step: u64,
     time: f64,
     tangential0: f64,
+    fluid_due: bool,
 ) -> anyhow::Result<()> {
     out.send(
         streams::CONTACTS,
@@ -365,6 +425,11 @@ fn publish_frame(
         time,
         &frame_batch(b, tangential0)?,
     )?;
+    if fluid_due {
+        if let Some(batch) = fluid_batch(b)? {
+            out.send(streams::FLUID, step, time, &batch)?;
+        }
+    }
     Ok(())
 }
 
@@ -411,7 +476,7 @@ pub fn publish_and_run(
     }
     let bus = publish.bus.open(grains_stream::args::Role::Publisher)?;
     let mut out = Outlet::new(&*bus, &run_id);
-    out.declare_run_streams()?;
+    out.declare_run_streams(&crate::runner::extra_streams(b))?;
     let mut kids = match crate::cmd::children::launch(publish, &run_id, &mut out) {
         Ok(k) => k,
         Err(e) => {

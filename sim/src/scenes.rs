@@ -3,6 +3,19 @@
 
 /// (name, TOML text) of every embedded scene.
 pub const SCENES: &[(&str, &str)] = &[
+    ("hcgsf-small", include_str!("../scenes/hcgsf-small.toml")),
+    ("hcgsf", include_str!("../scenes/hcgsf.toml")),
+    (
+        "hcgsf-eps0.8-small",
+        include_str!("../scenes/hcgsf-eps0.8-small.toml"),
+    ),
+    ("hcgsf-eps0.8", include_str!("../scenes/hcgsf-eps0.8.toml")),
+    ("sgsf-small", include_str!("../scenes/sgsf-small.toml")),
+    ("sgsf", include_str!("../scenes/sgsf.toml")),
+    (
+        "sgsf-ratio100",
+        include_str!("../scenes/sgsf-ratio100.toml"),
+    ),
     (
         "shear-smooth-small",
         include_str!("../scenes/shear-smooth-small.toml"),

@@ -5,6 +5,8 @@ pub mod anisotropy;
 pub mod clusters;
 pub mod cooling;
 pub mod entropy;
+pub mod fluid;
+pub mod gas_solid;
 pub mod pairs;
 pub mod stress;
 pub mod temperature;

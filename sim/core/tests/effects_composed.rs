@@ -44,7 +44,7 @@ fn per_kind_forces_sum_to_the_total() {
     let k = f.by_kind.as_ref().unwrap();
     let mut worst: f64 = 0.0;
     for i in 0..f.force.len() {
-        let sum = k.contact[i] + k.cohesion[i] + k.friction[i] + k.body[i];
+        let sum = k.contact[i] + k.cohesion[i] + k.friction[i] + k.body[i] + k.hydro[i];
         worst = worst.max((sum - f.force[i]).norm() / f.force[i].norm().max(1.0));
     }
     let any = |v: &[Vec3]| v.iter().any(|x| x.norm() > 0.0);

@@ -52,7 +52,7 @@ impl AnalyzedRun<'_> {
         }
         let bus = self.args.bus.open(Role::Publisher)?;
         let mut out = Outlet::new(&*bus, &run_id);
-        out.declare_run_streams()?;
+        out.declare_run_streams(&crate::runner::extra_streams(&b))?;
         let mut cmd = Command::new(sibling("grains-analyze")?);
         cmd.args([
             self.analyzers,

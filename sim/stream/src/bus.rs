@@ -217,12 +217,16 @@ impl<'b> Outlet<'b> {
         m.into_iter().map(|(k, v)| (k.clone(), v)).collect()
     }
 
-    /// Declares every stream a run publishes, so subscribers can find them all before the first
-    /// message.
-    pub fn declare_run_streams(&mut self) -> Result<(), BusError> {
+    /// Declares every stream a run publishes (the fixed ones and `extra`, e.g. `frame/fluid`),
+    /// so subscribers can find them all before the first message.
+    pub fn declare_run_streams(&mut self, extra: &[&str]) -> Result<(), BusError> {
         use crate::topic::streams::*;
         // run/end last: a subscriber that has found it has found every other stream too.
-        for s in [RUN_START, LOG, CONTACTS, CHECKPOINT, PARTICLES, RUN_END] {
+        for s in [RUN_START, LOG, CONTACTS, CHECKPOINT, PARTICLES]
+            .iter()
+            .chain(extra)
+            .chain(&[RUN_END])
+        {
             self.declare(s)?;
         }
         Ok(())

@@ -1,6 +1,7 @@
 //! What the two-point statistics need of one frame: positions, velocities, each particle's
 //! acceleration by force channel, and per pair the direct part of the relative acceleration
-//! (ch7 §7.1). Channels: the per-kind forces of the frame (contact, cohesion, friction, body),
+//! (ch7 §7.1). Channels: the per-kind forces of the frame (contact, cohesion, friction, body,
+//! hydro: a fluid's drag),
 //! the first three split into the direct pair interaction A^(12) (from the contact list) and the
 //! rest, which third particles cause:
 //!
@@ -15,7 +16,7 @@ use grains_core::Vec3;
 use grains_stream::schema::particles::Frame;
 
 /// Acceleration channels, in output order.
-pub const CHANNELS: [&str; 7] = [
+pub const CHANNELS: [&str; 8] = [
     "contact_direct",
     "contact_indirect",
     "cohesion_direct",
@@ -23,6 +24,7 @@ pub const CHANNELS: [&str; 7] = [
     "friction_direct",
     "friction_indirect",
     "body",
+    "hydro",
 ];
 
 /// Channel count.
@@ -34,8 +36,8 @@ pub struct PairInputs<'a> {
     pub pos: &'a [Vec3],
     /// Velocities [m/s].
     pub vel: &'a [Vec3],
-    /// Per-particle acceleration by kind: contact, cohesion, friction, body [m/s²].
-    pub acc: [Vec<Vec3>; 4],
+    /// Per-particle acceleration by kind: contact, cohesion, friction, body, hydro [m/s²].
+    pub acc: [Vec<Vec3>; 5],
     /// 1/m_i [1/kg].
     pub inv_m: Vec<f64>,
     /// Contact-list rows: pairs of particle i are `row[i]..row[i+1]` of `pairs` (sorted by j).
@@ -88,6 +90,7 @@ impl<'a> PairInputs<'a> {
                 scale(&k.cohesion),
                 scale(&k.friction),
                 scale(&k.body),
+                scale(&k.hydro),
             ],
             inv_m,
             row,
@@ -130,6 +133,7 @@ impl<'a> PairInputs<'a> {
         a[4] = dt;
         a[5] = rel(2) - dt;
         a[6] = rel(3);
+        a[7] = rel(4);
         PairState {
             r,
             e,

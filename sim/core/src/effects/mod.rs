@@ -76,6 +76,8 @@ pub enum ForceKind {
     Friction,
     /// Body force (gravity, pressure gradient).
     Body,
+    /// Hydrodynamic force of a fluid effect (drag).
+    Hydro,
 }
 
 impl ForceKind {
@@ -89,6 +91,7 @@ impl ForceKind {
             ForceKind::Cohesion => "cohesion",
             ForceKind::Friction => "friction",
             ForceKind::Body => "body",
+            ForceKind::Hydro => "hydro",
         }
     }
 }

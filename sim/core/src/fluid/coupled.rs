@@ -13,7 +13,7 @@
 //! position in its cell. Valid while cM is small (d well below the cell).
 
 use super::coupling::{interpolate, solid_fraction, spread, stencil};
-use super::drag::Closure;
+use super::drag::{Closure, DragAt};
 use super::fft::{fft3, Plan, C64};
 use super::spectral::SpectralFluid;
 use crate::Vec3;
@@ -113,6 +113,14 @@ impl SelfMobility {
         Self { g, n, h }
     }
 
+    /// The largest diagonal self-mobility, at a node (where the spread is most concentrated)
+    /// [m/(N s)]; c M with the closure's coefficient c must stay well below 1 for the
+    /// correction to hold.
+    pub fn peak(&self) -> f64 {
+        let m = self.at(&Vec3::zeros());
+        m[0][0].max(m[1][1]).max(m[2][2])
+    }
+
     /// M(x) as rows [force][velocity component] [m/(N s)].
     pub fn at(&self, x: &Vec3) -> [[f64; 3]; 3] {
         let (n, h) = (self.n, self.h);
@@ -132,9 +140,9 @@ impl SelfMobility {
         for ca in 0..8usize {
             for cb in 0..8usize {
                 let wab = (0..3).map(|a| w(ca, a) * w(cb, a)).product::<f64>();
-                let d: Vec<usize> = (0..3)
-                    .map(|a| (((ca >> a) & 1) as isize - ((cb >> a) & 1) as isize + 1) as usize)
-                    .collect();
+                let d: [usize; 3] = std::array::from_fn(|a| {
+                    (((ca >> a) & 1) as isize - ((cb >> a) & 1) as isize + 1) as usize
+                });
                 let g = &self.g[d[0] + 3 * d[1] + 9 * d[2]];
                 for f in 0..3 {
                     for c in 0..3 {
@@ -152,6 +160,28 @@ fn solve_correction(m: &[[f64; 3]; 3], c: f64, b: Vec3) -> Vec3 {
     // A_ij = δ_ij − c M_ji (velocity i from force j).
     let a = nalgebra::Matrix3::from_fn(|i, j| if i == j { 1.0 } else { 0.0 } - c * m[j][i]);
     a.lu().solve(&b).unwrap_or(b)
+}
+
+/// The drag of `closure` at slip `slip` (fluid minus particle) on a particle of diameter `d`
+/// at local solid fraction `phi`, with the undisturbed-velocity correction when the particle's
+/// self-mobility `m` is given: (I − c Mᵀ) F = c W for the closure's linear coefficient c at this
+/// slip (module docs).
+pub(crate) fn corrected_drag(
+    law: &DragAt,
+    slip: Vec3,
+    d: f64,
+    rho_f: f64,
+    nu: f64,
+    m: Option<[[f64; 3]; 3]>,
+) -> Vec3 {
+    let f0 = law.force(slip, d, rho_f, nu);
+    let Some(m) = m else { return f0 };
+    let c = if slip.norm() > 0.0 {
+        f0.norm() / slip.norm()
+    } else {
+        law.force(Vec3::new(1e-12, 0.0, 0.0), d, rho_f, nu).x / 1e-12
+    };
+    solve_correction(&m, c, f0)
 }
 
 impl CoupledBox {
@@ -197,21 +227,14 @@ impl CoupledBox {
                 .map(|(c, w)| w * phi_grid[*c])
                 .sum::<f64>()
                 .clamp(0.0, 0.6);
-            let slip = uf - self.p.vel[i];
-            let f0 = self.closure.force(slip, self.p.d[i], self.rho_f, nu, phi);
-            // Linear coefficient c of this closure at this slip, for the self-induced velocity.
-            let c = if slip.norm() > 0.0 {
-                f0.norm() / slip.norm()
-            } else {
-                self.closure
-                    .force(Vec3::new(1e-12, 0.0, 0.0), self.p.d[i], self.rho_f, nu, phi)
-                    .x
-                    / 1e-12
-            };
-            let fd = match &self.self_mobility {
-                Some(m) => solve_correction(&m.at(&x), c, f0),
-                None => f0,
-            };
+            let fd = corrected_drag(
+                &DragAt::new(self.closure, phi),
+                uf - self.p.vel[i],
+                self.p.d[i],
+                self.rho_f,
+                nu,
+                self.self_mobility.as_ref().map(|m| m.at(&x)),
+            );
             self.drag[i] = fd;
             spread(&mut force, &x, &(-fd), n, h);
         }

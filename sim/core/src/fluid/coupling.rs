@@ -9,9 +9,14 @@ use crate::Vec3;
 pub fn stencil(x: &Vec3, n: usize, h: f64) -> [(usize, f64); 8] {
     let mut base = [0usize; 3];
     let mut frac = [0.0f64; 3];
+    let nf = n as f64;
     for a in 0..3 {
-        let s = (x[a] / h).rem_euclid(n as f64);
-        let i = (s.floor() as usize).min(n - 1);
+        // Positions are wrapped into the box, so one shift at most (rem_euclid is slow).
+        let mut s = x[a] / h;
+        if !(0.0..nf).contains(&s) {
+            s = s.rem_euclid(nf);
+        }
+        let i = (s as usize).min(n - 1);
         base[a] = i;
         frac[a] = s - i as f64;
     }

@@ -25,7 +25,7 @@ impl Closure {
         let e = 1.0 - phi;
         match self {
             Self::Stokes => 1.0 / e,
-            Self::WenYu => (1.0 + 0.15 * re_m.powf(0.687)) * e.powf(-3.65),
+            Self::WenYu => (1.0 + 0.15 * re_power(re_m)) * e.powf(-3.65),
             Self::Beetstra => {
                 let f0 = 10.0 * phi / (e * e) + e * e * (1.0 + 1.5 * phi.sqrt());
                 let f1 = if re_m > 0.0 {
@@ -38,7 +38,7 @@ impl Closure {
                 f0 + f1
             }
             Self::Tenneti => {
-                let f_isol = 1.0 + 0.15 * re_m.powf(0.687);
+                let f_isol = 1.0 + 0.15 * re_power(re_m);
                 let f_phi = 5.81 * phi / e.powi(3) + 0.48 * phi.cbrt() / e.powi(4);
                 let f_phi_re = phi.powi(3) * re_m * (0.95 + 0.61 * phi.powi(3) / (e * e));
                 f_isol / e.powi(3) + f_phi + f_phi_re
@@ -51,6 +51,58 @@ impl Closure {
     pub fn force(self, w: crate::Vec3, d: f64, rho_f: f64, nu: f64, phi: f64) -> crate::Vec3 {
         let re_m = (1.0 - phi) * w.norm() * d / nu;
         w * (3.0 * std::f64::consts::PI * rho_f * nu * d * (1.0 - phi) * self.f(re_m, phi))
+    }
+}
+
+/// Re^0.687 of the Schiller-Naumann factor, in single precision: it enters the drag as a
+/// correction term, so 1e-7 relative suffices, and the double-precision power is the largest
+/// cost of the coupling.
+fn re_power(re: f64) -> f64 {
+    f64::from((re as f32).powf(0.687))
+}
+
+/// A closure at a fixed solid fraction, its φ-only factors computed once (the drag of a
+/// homogeneous box is evaluated for every particle and step at the same mean φ).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DragAt {
+    closure: Closure,
+    phi: f64,
+    pre: [f64; 3],
+}
+
+impl DragAt {
+    /// `closure` at solid fraction `phi`.
+    pub fn new(closure: Closure, phi: f64) -> Self {
+        let e = 1.0 - phi;
+        let pre = match closure {
+            Closure::Stokes => [1.0 / e, 0.0, 0.0],
+            Closure::WenYu => [e.powf(-3.65), 0.0, 0.0],
+            Closure::Beetstra => [0.0; 3],
+            Closure::Tenneti => [
+                1.0 / e.powi(3),
+                5.81 * phi / e.powi(3) + 0.48 * phi.cbrt() / e.powi(4),
+                phi.powi(3) * (0.95 + 0.61 * phi.powi(3) / (e * e)),
+            ],
+        };
+        Self { closure, phi, pre }
+    }
+
+    /// F(Re_m) at this φ; equal to [`Closure::f`].
+    pub fn f(&self, re_m: f64) -> f64 {
+        let p = &self.pre;
+        match self.closure {
+            Closure::Stokes => p[0],
+            Closure::WenYu => (1.0 + 0.15 * re_power(re_m)) * p[0],
+            Closure::Beetstra => self.closure.f(re_m, self.phi),
+            Closure::Tenneti => (1.0 + 0.15 * re_power(re_m)) * p[0] + p[1] + p[2] * re_m,
+        }
+    }
+
+    /// Drag force [N] as [`Closure::force`] at this φ.
+    pub fn force(&self, w: crate::Vec3, d: f64, rho_f: f64, nu: f64) -> crate::Vec3 {
+        let e = 1.0 - self.phi;
+        let re_m = e * w.norm() * d / nu;
+        w * (3.0 * std::f64::consts::PI * rho_f * nu * d * e * self.f(re_m))
     }
 }
 
@@ -106,6 +158,23 @@ mod tests {
             close(Closure::WenYu.f(re, 0.2), want, 1e-2, "Wen-Yu");
         }
         close(Closure::Stokes.f(5.0, 0.2), 1.25, 1e-12, "Stokes");
+        for c in [
+            Closure::Stokes,
+            Closure::WenYu,
+            Closure::Beetstra,
+            Closure::Tenneti,
+        ] {
+            for phi in [0.05, 0.2, 0.45] {
+                let at = DragAt::new(c, phi);
+                for re in [0.0, 0.01, 3.0, 159.0] {
+                    let (a, b) = (at.f(re), c.f(re, phi));
+                    assert!(
+                        (a - b).abs() <= 1e-13 * b,
+                        "{c:?} φ {phi} Re {re}: {a} vs {b}"
+                    );
+                }
+            }
+        }
         // An isolated Stokes sphere: F_d = 3πμDW.
         let f = Closure::Stokes.force(crate::Vec3::new(0.0, 0.0, 2.0), 0.1, 1.2, 1e-5, 0.0);
         close(

@@ -109,35 +109,80 @@ impl Plan {
     }
 }
 
+/// Grids below this many cells are transformed on one thread: the hand-off to the pool costs
+/// more than the transform.
+const PARALLEL_CELLS: usize = 1 << 15;
+
+/// Runs `f` on every chunk of `len` elements of `g`, in parallel for large grids.
+fn each_chunk<T: Send>(g: &mut [T], len: usize, big: bool, f: impl Fn(&mut [T]) + Sync) {
+    if big {
+        g.par_chunks_mut(len).for_each(&f);
+    } else {
+        g.chunks_mut(len).for_each(&f);
+    }
+}
+
 /// 3-D transform of an n³ grid (x fastest), in place; the inverse includes 1/n³.
 pub fn fft3(plan: &Plan, g: &mut [C64], inverse: bool) {
     let n = plan.n;
-    // x: contiguous rows.
-    g.par_chunks_mut(n).for_each(|row| plan.run(row, inverse));
-    // y and z: gather each line, transform, scatter back.
-    for (stride, planes) in [(n, n), (n * n, 1)] {
-        let lines: Vec<(usize, Vec<C64>)> = (0..n * n)
-            .into_par_iter()
-            .map(|l| {
-                let start = if planes == n {
-                    (l / n) * n * n + l % n // (z, x) → line along y
-                } else {
-                    l // (y, x) → line along z
-                };
-                let mut line: Vec<C64> = (0..n).map(|k| g[start + k * stride]).collect();
-                plan.run(&mut line, inverse);
-                (start, line)
-            })
-            .collect();
-        for (start, line) in lines {
-            for (k, v) in line.into_iter().enumerate() {
-                g[start + k * stride] = v;
+    let big = g.len() >= PARALLEL_CELLS;
+    // x and y inside each z-plane (contiguous n² cells): rows, then the strided columns
+    // through a scratch line.
+    each_chunk(g, n * n, big, |plane| {
+        for row in plane.chunks_mut(n) {
+            plan.run(row, inverse);
+        }
+        let mut line = vec![C64::default(); n];
+        for x in 0..n {
+            for (y, v) in line.iter_mut().enumerate() {
+                *v = plane[x + n * y];
+            }
+            plan.run(&mut line, inverse);
+            for (y, v) in line.iter().enumerate() {
+                plane[x + n * y] = *v;
             }
         }
+    });
+    // z: transpose to z-fastest lines, transform, transpose back.
+    let mut t = vec![C64::default(); g.len()];
+    {
+        let src: &[C64] = g;
+        // Block y holds the z-lines of that y, t[(y n + x) n + z].
+        let fill = |(y, block): (usize, &mut [C64])| {
+            for x in 0..n {
+                let line = &mut block[x * n..(x + 1) * n];
+                for (z, v) in line.iter_mut().enumerate() {
+                    *v = src[x + n * y + n * n * z];
+                }
+                plan.run(line, inverse);
+            }
+        };
+        if big {
+            t.par_chunks_mut(n * n).enumerate().for_each(fill);
+        } else {
+            t.chunks_mut(n * n).enumerate().for_each(fill);
+        }
+    }
+    let src: &[C64] = &t;
+    let back = |(z, plane): (usize, &mut [C64])| {
+        for y in 0..n {
+            for x in 0..n {
+                plane[x + n * y] = src[(y * n + x) * n + z];
+            }
+        }
+    };
+    if big {
+        g.par_chunks_mut(n * n).enumerate().for_each(back);
+    } else {
+        g.chunks_mut(n * n).enumerate().for_each(back);
     }
     if inverse {
         let s = 1.0 / (n * n * n) as f64;
-        g.par_iter_mut().for_each(|v| *v = v.scale(s));
+        each_chunk(g, n * n, big, |plane| {
+            for v in plane.iter_mut() {
+                *v = v.scale(s);
+            }
+        });
     }
 }
 

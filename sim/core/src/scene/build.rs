@@ -78,6 +78,8 @@ pub struct Built {
     pub contacts: bool,
     /// Publish the per-kind force of each particle.
     pub forces: bool,
+    /// Fluid frames every this many particle frames (0: the scene has no fluid).
+    pub fluid_every: u64,
 }
 
 impl Built {
@@ -97,14 +99,19 @@ impl Built {
 /// Radius, mass and species index per particle.
 type ParticleTable = (Vec<f64>, Vec<f64>, Vec<u32>);
 
-const SLOTS: [&str; 4] = ["contact", "cohesion", "friction", "gravity"];
+const SLOTS: [&str; 5] = ["contact", "cohesion", "friction", "gravity", "fluid"];
 
 impl Scene {
-    fn err(&self, section: &str, key: Option<&str>, msg: impl Into<String>) -> SceneError {
+    pub(super) fn err(
+        &self,
+        section: &str,
+        key: Option<&str>,
+        msg: impl Into<String>,
+    ) -> SceneError {
         SceneError::invalid(&self.path, &self.text, section, key, msg)
     }
 
-    fn positive(&self, section: &str, key: &str, v: f64) -> Result<f64, SceneError> {
+    pub(super) fn positive(&self, section: &str, key: &str, v: f64) -> Result<f64, SceneError> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
@@ -216,6 +223,15 @@ impl Scene {
                 "contact" => t.contact = (need(model)?, table),
                 "cohesion" => t.cohesion = Some((need(model)?, table)),
                 "friction" => t.friction = Some((need(model)?, table)),
+                "fluid" => {
+                    if let Some(m) = model.filter(|m| m != "spectral") {
+                        return Err(self.err(
+                            "effects.fluid",
+                            Some("model"),
+                            format!("unknown fluid model '{m}'; known: spectral"),
+                        ));
+                    }
+                }
                 _ => {
                     if let Some(m) = model.filter(|m| m != "gravity") {
                         return Err(self.err(
@@ -476,10 +492,16 @@ impl Scene {
             0.0
         };
         let mut table = resolved_table(&composed, &groups, &ts, phi, n, v_max);
-        let kind = f
-            .kind
-            .clone()
-            .unwrap_or_else(|| if sheared { "shear" } else { "cooling" }.into());
+        let kind = f.kind.clone().unwrap_or_else(|| {
+            if sheared {
+                "shear"
+            } else if f.effects.contains_key("fluid") {
+                "gas-solid"
+            } else {
+                "cooling"
+            }
+            .into()
+        });
         if kind == "cooling" {
             add_cooling_rows(&mut table, &world, phi, &groups);
         }
@@ -490,7 +512,24 @@ impl Scene {
         let forces = output.forces.unwrap_or(false);
         let contacts = output.contacts.unwrap_or(false) || forces;
         let stress = output.stress.unwrap_or(sheared) || contacts;
+        let body = composed.body;
         let mut stepper = Stepper::new(composed.kernel, composed.body, ts.dt, guard);
+        let mut fluid_every = 0;
+        if let Some(raw) = self.file.effects.get("fluid") {
+            let mut raw = raw.clone();
+            raw.remove("model");
+            let r = self.resolve_fluid(
+                &raw,
+                &world,
+                ts.dt,
+                v_max,
+                body,
+                groups.restitution,
+                &mut table,
+            )?;
+            fluid_every = r.publish_every;
+            stepper.set_fluid(r.effect);
+        }
         stepper.set_dashpot_velocity(time.dashpot_velocity.unwrap_or_default());
         if stress {
             stepper.set_diagnostics(true);
@@ -517,6 +556,7 @@ impl Scene {
             stress,
             contacts,
             forces,
+            fluid_every,
         })
     }
 

@@ -9,6 +9,7 @@
 mod build;
 mod error;
 mod file;
+mod fluid;
 mod groups;
 mod shear_rows;
 

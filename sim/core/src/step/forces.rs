@@ -22,8 +22,10 @@ pub struct KindForces {
     pub cohesion: Vec<Vec3>,
     /// Friction (tangential).
     pub friction: Vec<Vec3>,
-    /// Body forces.
+    /// Body forces (gravity, a drive's uniform acceleration).
     pub body: Vec<Vec3>,
+    /// Hydrodynamic (drag) forces of a fluid effect.
+    pub hydro: Vec<Vec3>,
 }
 
 impl Forces {
@@ -38,6 +40,7 @@ impl Forces {
                 cohesion: z(),
                 friction: z(),
                 body: z(),
+                hydro: z(),
             }),
         }
     }
@@ -50,7 +53,7 @@ impl Forces {
         v(&self.force)
             + v(&self.torque)
             + self.by_kind.as_ref().map_or(0, |k| {
-                v(&k.contact) + v(&k.cohesion) + v(&k.friction) + v(&k.body)
+                v(&k.contact) + v(&k.cohesion) + v(&k.friction) + v(&k.body) + v(&k.hydro)
             })
     }
 }

@@ -21,6 +21,7 @@ pub use pair_kernel::{
 pub use timers::StageTimers;
 
 use crate::domain::PeriodicBox;
+use crate::fluid::effect::FluidEffect;
 use crate::state::{Particles, Vec3};
 use std::time::Instant;
 
@@ -83,6 +84,7 @@ pub struct Stepper {
     old: Forces,
     energy: EnergyWatch,
     counters: Option<EnergyCounters>,
+    fluid: Option<Box<FluidEffect>>,
 }
 
 impl Stepper {
@@ -106,7 +108,20 @@ impl Stepper {
             old: Forces::default(),
             energy: EnergyWatch::default(),
             counters: None,
+            fluid: None,
         }
+    }
+
+    /// Couples a fluid to the particles (ch8-9 §3); its drag joins the forces from the next
+    /// evaluation on.
+    pub fn set_fluid(&mut self, fluid: FluidEffect) {
+        self.fluid = Some(Box::new(fluid));
+        self.primed = false;
+    }
+
+    /// The fluid effect, if the scene has one.
+    pub fn fluid(&self) -> Option<&FluidEffect> {
+        self.fluid.as_deref()
     }
 
     /// Chooses the velocity the dashpots see (default: predicted full step).
@@ -210,6 +225,7 @@ impl Stepper {
             .kernel
             .compute(&world.particles, &domain, self.dt, &mut self.forces, None);
         self.add_body(&world.particles);
+        self.add_hydro(&world.particles);
         self.primed = true;
         stats
     }
@@ -259,6 +275,7 @@ impl Stepper {
             want.then_some(&mut self.events),
         );
         self.add_body(&world.particles);
+        self.add_hydro(&world.particles);
         if let Some(c) = self.counters.as_mut() {
             c.add_pairs(self.kernel.diagnostics(), dt);
             c.shear_work += crossing;
@@ -268,6 +285,9 @@ impl Stepper {
             integrate::correct_kick(&mut world.particles, &self.forces, &self.old, dt, torques);
         } else {
             integrate::half_kick(&mut world.particles, &self.forces, dt, torques);
+        }
+        if let Some(f) = self.fluid.as_mut() {
+            f.exchange(&world.particles, dt);
         }
         world.step += 1;
         world.time += dt;
@@ -289,8 +309,10 @@ impl Stepper {
         let Some(bound) = self.guard.energy_growth else {
             return Ok(());
         };
-        // Gravity and shear do work on the particles: the guard watches unforced scenes only.
+        // Gravity, shear and a fluid do work on the particles: the guard watches unforced
+        // scenes only.
         if self.body.is_some()
+            || self.fluid.is_some()
             || world.domain.is_sheared()
             || !world.step.is_multiple_of(self.guard.energy_every.max(1))
         {
@@ -326,6 +348,26 @@ impl Stepper {
         if let Some(k) = self.forces.by_kind.as_mut() {
             for (f, m) in k.body.iter_mut().zip(&p.mass) {
                 *f = g * *m;
+            }
+        }
+    }
+
+    /// The fluid's drag and the drive's uniform acceleration, evaluated at the velocities the
+    /// dashpots see (ch8-9 §3).
+    fn add_hydro(&mut self, p: &Particles) {
+        let Some(fl) = self.fluid.as_mut() else {
+            return;
+        };
+        fl.evaluate(p);
+        let g = fl.acceleration();
+        for ((f, d), m) in self.forces.force.iter_mut().zip(fl.drag()).zip(&p.mass) {
+            *f += d + g * *m;
+        }
+        if let Some(k) = self.forces.by_kind.as_mut() {
+            k.hydro.copy_from_slice(fl.drag());
+            let b = self.body.unwrap_or_else(Vec3::zeros) + g;
+            for (f, m) in k.body.iter_mut().zip(&p.mass) {
+                *f = b * *m;
             }
         }
     }

@@ -5,6 +5,7 @@ pub mod analysis;
 pub mod checkpoint;
 pub mod contacts;
 pub mod fluid;
+pub mod frame_hydro;
 pub mod frame_pairs;
 pub mod frame_stress;
 pub mod log;

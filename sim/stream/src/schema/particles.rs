@@ -3,6 +3,7 @@
 //! pair forces ([`super::frame_pairs`]); the step's stress and energy counters travel in the
 //! metadata ([`super::frame_stress`]).
 
+use super::frame_hydro::FrameHydro;
 use super::frame_stress::FrameStress;
 use super::{arr_f64, batch, f64_field, f64s, u32s, u64s, SchemaError};
 use arrow::array::{ArrayRef, RecordBatch, UInt32Array, UInt64Array};
@@ -33,17 +34,20 @@ fn read_vec(b: &RecordBatch, name: &str) -> Result<Vec<Vec3>, SchemaError> {
     Ok((0..x.len()).map(|k| Vec3::new(x[k], y[k], z[k])).collect())
 }
 
-/// The frame of `p`; `forces` adds `f_contact_*`, `f_cohesion_*`, `f_friction_*`, `f_body_*`.
+/// The frame of `p`; `forces` adds `f_contact_*`, `f_cohesion_*`, `f_friction_*`, `f_body_*`,
+/// `f_hydro_*`.
 pub fn encode(p: &Particles, forces: Option<&KindForces>) -> Result<RecordBatch, SchemaError> {
-    encode_with(p, forces, None, None)
+    encode_with(p, forces, None, None, None)
 }
 
-/// [`encode`] with the contact list and the step's stress and energies in the metadata.
+/// [`encode`] with the contact list, and the step's stress and energies and the fluid's state
+/// in the metadata.
 pub fn encode_with(
     p: &Particles,
     forces: Option<&KindForces>,
     pairs: Option<&[PairForce]>,
     stress: Option<&FrameStress>,
+    hydro: Option<&FrameHydro>,
 ) -> Result<RecordBatch, SchemaError> {
     let mut cols: Vec<(Field, ArrayRef)> = vec![
         (
@@ -64,6 +68,7 @@ pub fn encode_with(
         vec_cols("f_cohesion", &f.cohesion, &mut cols);
         vec_cols("f_friction", &f.friction, &mut cols);
         vec_cols("f_body", &f.body, &mut cols);
+        vec_cols("f_hydro", &f.hydro, &mut cols);
     }
     if let Some(pairs) = pairs {
         super::frame_pairs::encode(p.len(), pairs, &mut cols);
@@ -71,6 +76,9 @@ pub fn encode_with(
     let mut meta = HashMap::new();
     if let Some(s) = stress {
         s.to_metadata(&mut meta);
+    }
+    if let Some(h) = hydro {
+        h.to_metadata(&mut meta);
     }
     batch(T, cols, meta)
 }
@@ -96,6 +104,8 @@ pub struct Frame {
     pub pairs: Option<Vec<PairForce>>,
     /// The step's stress and energies, when the scene publishes them.
     pub stress: Option<FrameStress>,
+    /// The fluid's state and energy exchanges, in gas-solid runs.
+    pub hydro: Option<FrameHydro>,
 }
 
 /// Reads a frame back.
@@ -106,6 +116,12 @@ pub fn decode(b: &RecordBatch) -> Result<Frame, SchemaError> {
             cohesion: read_vec(b, "f_cohesion")?,
             friction: read_vec(b, "f_friction")?,
             body: read_vec(b, "f_body")?,
+            // Recordings made before the fluid effect carry no hydrodynamic column.
+            hydro: if b.column_by_name("f_hydro_x").is_some() {
+                read_vec(b, "f_hydro")?
+            } else {
+                vec![Vec3::zeros(); b.num_rows()]
+            },
         })
     } else {
         None
@@ -120,6 +136,7 @@ pub fn decode(b: &RecordBatch) -> Result<Frame, SchemaError> {
         forces,
         pairs: super::frame_pairs::decode(b)?,
         stress: FrameStress::from_metadata(b.schema().metadata())?,
+        hydro: FrameHydro::from_metadata(b.schema().metadata())?,
     })
 }
 
@@ -137,6 +154,7 @@ impl Frame {
             forces,
             pairs,
             stress: None,
+            hydro: None,
         }
     }
 

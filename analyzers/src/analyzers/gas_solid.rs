@@ -1,0 +1,197 @@
+//! `gas_solid`: the particle phase of a gas-solid run (ch8-9 §4): the granular temperature
+//! T = ⟨u′·u′⟩/3 (mean removed) against the mean-field ODE of ch8 eqs. 8.1–8.2 with the run's
+//! A* and B*, its split along and across the drive axis, and the mean slip W = ⟨v⟩ − ⟨u⟩ with
+//! the global drag in the closures' normalisation F = −ΣF_d·Ŵ/(N 3πμD(1 − φ)|W|) (ch8-9 §3.2);
+//! with a drive, a plateau flag on F (the window's drift within its noise, as `temperature` detects steady
+//! shear) so time averages start only after the drag has settled (ch8-9 §5.4).
+
+use super::temperature::is_steady;
+use crate::analyzer::{Analyzer, AnalyzerError, FrameCtx, Output, RunInfo};
+use crate::table::Table;
+use grains_core::fluid::drag::mean_field_temperature;
+use grains_core::Vec3;
+use std::collections::VecDeque;
+
+/// The gas-solid analyzer.
+pub struct GasSolid {
+    window: usize,
+    d: f64,
+    nu: f64,
+    mu: f64,
+    phi: f64,
+    axis: Option<usize>,
+    ab: Option<(f64, f64)>,
+    t0: Option<f64>,
+    recent: VecDeque<f64>,
+    plateau_since: Option<f64>,
+    sum: f64,
+    count: u64,
+    last: Option<(f64, f64, f64)>,
+}
+
+impl GasSolid {
+    /// A new analyzer with a plateau window of `window` frames (≥ 4).
+    pub fn new(window: usize) -> Result<Self, AnalyzerError> {
+        if window < 4 {
+            return Err(AnalyzerError::Option {
+                analyzer: "gas_solid",
+                option: "steady-window",
+                value: window as f64,
+                allowed: ">= 4 frames".into(),
+            });
+        }
+        Ok(Self {
+            window,
+            d: 1.0,
+            nu: 1.0,
+            mu: 0.0,
+            phi: 0.0,
+            axis: None,
+            ab: None,
+            t0: None,
+            recent: VecDeque::new(),
+            plateau_since: None,
+            sum: 0.0,
+            count: 0,
+            last: None,
+        })
+    }
+}
+
+/// Mean velocity and the temperature tensor's diagonal of equal-mass particles.
+fn moments(vel: &[Vec3]) -> (Vec3, Vec3) {
+    let n = vel.len().max(1) as f64;
+    let mean = vel.iter().sum::<Vec3>() / n;
+    let var = vel
+        .iter()
+        .map(|v| (v - mean).component_mul(&(v - mean)))
+        .sum::<Vec3>()
+        / n;
+    (mean, var)
+}
+
+impl Analyzer for GasSolid {
+    fn name(&self) -> &'static str {
+        "gas_solid"
+    }
+
+    fn start(&mut self, run: &RunInfo) -> Result<(), AnalyzerError> {
+        self.d = run.diameter();
+        self.nu = run.require("gas_solid", "nu")?;
+        self.mu = run.require("gas_solid", "rho_f")? * self.nu;
+        self.phi = run.require("gas_solid", "phi")?;
+        self.axis = run.param("drive_axis").map(|a| a as usize);
+        self.ab = run.param("A*").zip(run.param("B*"));
+        self.t0 = None;
+        self.recent.clear();
+        self.plateau_since = None;
+        self.sum = 0.0;
+        self.count = 0;
+        self.last = None;
+        Ok(())
+    }
+
+    fn compute(&mut self, ctx: &FrameCtx<'_>) -> Result<Vec<Output>, AnalyzerError> {
+        let f = ctx.frame;
+        let h = f.hydro.ok_or_else(|| AnalyzerError::Frame {
+            analyzer: "gas_solid",
+            message: "the frame carries no fluid (fluid.* metadata): is this a gas-solid run?"
+                .into(),
+        })?;
+        let (mean, var) = moments(&f.vel);
+        let t = (var.x + var.y + var.z) / 3.0;
+        let t0 = *self.t0.get_or_insert(t);
+        let time = ctx.header.time;
+        // ch8 eq. 8.2 in t* = t√T0/D.
+        let t_star = if t0 > 0.0 {
+            time * t0.sqrt() / self.d
+        } else {
+            f64::NAN
+        };
+        let ode = match self.ab {
+            Some((a, b)) if t0 > 0.0 => mean_field_temperature(a, b, t_star),
+            _ => f64::NAN,
+        };
+        let u = Vec3::from(h.mean_u);
+        let w = mean - u;
+        // Along the drive axis, or along the slip itself without a drive.
+        let dir = match self.axis {
+            Some(a) => Vec3::ith(a.min(2), 1.0),
+            None if w.norm() > 0.0 => w / w.norm(),
+            None => Vec3::x(),
+        };
+        let w_par = w.dot(&dir);
+        let t_par = dir.component_mul(&dir).dot(&var);
+        let t_perp = (3.0 * t - t_par) / 2.0;
+        let n = f.vel.len() as f64;
+        let drag = Vec3::from(h.drag);
+        let scale = n * 3.0 * std::f64::consts::PI * self.mu * self.d * (1.0 - self.phi);
+        // The global drag means something only where a drive holds a mean slip.
+        let f_norm = if self.axis.is_some() && w_par.abs() > 0.0 {
+            -drag.dot(&dir) / (scale * w_par)
+        } else {
+            f64::NAN
+        };
+        let re_slip = (1.0 - self.phi) * w_par.abs() * self.d / self.nu;
+        self.recent.push_back(f_norm);
+        if self.recent.len() > self.window {
+            self.recent.pop_front();
+        }
+        if self.plateau_since.is_none()
+            && self.recent.len() == self.window
+            && self.recent.iter().all(|x| x.is_finite())
+            && is_steady(self.recent.make_contiguous())
+        {
+            self.plateau_since = Some(time);
+        }
+        let plateau = self.plateau_since.is_some();
+        if plateau && f_norm.is_finite() {
+            self.sum += f_norm;
+            self.count += 1;
+        }
+        self.last = Some((t_star, t / t0.max(f64::MIN_POSITIVE), ode));
+        let out = Table::new()
+            .f64("time", vec![time])
+            .f64("t_star", vec![t_star])
+            .f64("T", vec![t])
+            .f64("T_over_T0", vec![t / t0])
+            .f64("T_ode_over_T0", vec![ode])
+            .f64("T_par", vec![t_par])
+            .f64("T_perp", vec![t_perp])
+            .f64("slip", vec![w_par])
+            .f64("slip_perp", vec![(w - dir * w_par).norm()])
+            .f64("Re_slip", vec![re_slip])
+            .f64("mean_u", vec![u.dot(&dir)])
+            .f64("drag_F", vec![f_norm])
+            .flag("plateau", vec![plateau])
+            .f64(
+                "drag_F_plateau_mean",
+                vec![if self.count > 0 {
+                    self.sum / self.count as f64
+                } else {
+                    f64::NAN
+                }],
+            )
+            .output("gas_solid", ctx.header)?;
+        Ok(vec![out])
+    }
+
+    fn summary(&self) -> Option<String> {
+        let mut s = match self.last {
+            Some((ts, t, ode)) if ode.is_finite() => format!(
+                "t* = {ts:.3}: T/T0 = {t:.5}, mean-field ODE (ch8 eq. 8.2) {ode:.5}, ratio {:.4}",
+                t / ode
+            ),
+            Some((_, t, _)) => format!("T/T0 = {t:.5}"),
+            None => "no frames".into(),
+        };
+        if let Some(t) = self.plateau_since {
+            s += &format!(
+                "; drag plateau from t = {t:.4}: <F> = {:.4} over {} frames",
+                self.sum / self.count.max(1) as f64,
+                self.count
+            );
+        }
+        Some(s)
+    }
+}

@@ -1,0 +1,352 @@
+//! The fluid as an effect of the particle step (ch8-9 §3, the Euler-Lagrange model): the
+//! spectral fluid of [`super::spectral`] two-way coupled to the particles through
+//! [`super::coupling`].
+//!
+//! Every particle step the drag of the closure is evaluated at each particle against the fluid
+//! velocity of the last fluid step (trilinear, with the undisturbed-velocity correction of
+//! [`super::coupled`]) and added to the particle forces with the other effects; the velocity it
+//! sees is the one the dashpots see. The particles' drag impulses are summed, and every
+//! `substeps` particle steps the fluid takes one step of the summed time with the opposite of
+//! those impulses spread on the grid as a force density, so the momentum the fluid gains is the
+//! momentum the particles lost, to round-off (the fluid step is chosen by its CFL and coupling
+//! limits, ch8-9 §7; the particle step by the contacts).
+//!
+//! A mean-slip drive (SGSF, ch8-9 §1.4) applies a uniform acceleration g(t) to the particles and
+//! the opposite total force to the fluid (the mean pressure gradient), so the total momentum
+//! stays fixed; g is set every step from the exact mean-momentum balance so that the mean slip
+//! W = ⟨v⟩ − ⟨u⟩ relaxes to its target with time τ: g = (W* − W)/(τ (1 + M_p/M_f)) − ΣF_d/M_p.
+//! A body force on the particles (gravity) is carried by a mean pressure gradient in the same way.
+
+use super::coupled::{corrected_drag, SelfMobility};
+use super::coupling::{interpolate, solid_fraction, spread};
+use super::drag::{Closure, DragAt};
+use super::spectral::SpectralFluid;
+use crate::state::{Particles, Vec3};
+use rayon::prelude::*;
+
+/// The mean-slip drive of a pressure-driven suspension (ch8-9 §1.4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlipDrive {
+    /// Axis of the mean slip (0 = x).
+    pub axis: usize,
+    /// Target mean slip W* = ⟨v⟩ − ⟨u⟩ along the axis [m/s].
+    pub slip: f64,
+    /// Relaxation time of the slip toward its target [s].
+    pub relax: f64,
+}
+
+/// Which solid fraction the closure sees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FractionSource {
+    /// The box's mean φ (the homogeneous suspensions the closures were fitted to; the default).
+    #[default]
+    Mean,
+    /// The particle volumes spread on the grid, interpolated at the particle.
+    Local,
+}
+
+/// Cumulative energy exchanges since the start of the run [J].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FluidCounters {
+    /// Work of the drag on the particles, ∫ Σ F_i·v_i dt (negative while the fluid brakes them).
+    pub drag_on_particles: f64,
+    /// Work of the drag reaction on the fluid, ∫ Σ −F_i·u(x_i) dt.
+    pub drag_on_fluid: f64,
+    /// Viscous dissipation of the fluid, ∫ ρ_f ν ⟨|ω|²⟩ L³ dt (trapezoid over fluid steps).
+    pub viscous: f64,
+    /// Work of the drive on the particles, ∫ Σ m_i g·v_i dt.
+    pub drive_on_particles: f64,
+    /// Work of the mean pressure gradient (drive and carried weight) on the fluid, ∫ f·⟨u⟩ L³ dt.
+    pub drive_on_fluid: f64,
+    /// Fluid steps taken.
+    pub fluid_steps: u64,
+}
+
+/// The fluid effect.
+pub struct FluidEffect {
+    fluid: SpectralFluid,
+    rho_f: f64,
+    closure: Closure,
+    mobility: Option<SelfMobility>,
+    fraction: FractionSource,
+    mean_phi: f64,
+    m_p: f64,
+    substeps: u64,
+    drive: Option<SlipDrive>,
+    body: Option<Vec3>,
+    u: [Vec<f64>; 3],
+    phi: Vec<f64>,
+    drag: Vec<Vec3>,
+    uf: Vec<Vec3>,
+    impulse: Vec<Vec3>,
+    accel: Vec3,
+    drive_impulse: Vec3,
+    since: u64,
+    elapsed: f64,
+    counters: FluidCounters,
+}
+
+impl FluidEffect {
+    /// The effect for `fluid` of density `rho_f` [kg/m³] with drag `closure`, the
+    /// undisturbed-velocity correction's self-mobility (None: off), `substeps` particle steps
+    /// per fluid step, an optional slip drive and the body acceleration of the particles whose
+    /// weight a mean pressure gradient carries.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        fluid: SpectralFluid,
+        rho_f: f64,
+        closure: Closure,
+        mobility: Option<SelfMobility>,
+        fraction: FractionSource,
+        substeps: u64,
+        drive: Option<SlipDrive>,
+        body: Option<Vec3>,
+    ) -> Self {
+        let u = fluid.velocity();
+        Self {
+            fluid,
+            rho_f,
+            closure,
+            mobility,
+            fraction,
+            mean_phi: 0.0,
+            m_p: 0.0,
+            substeps: substeps.max(1),
+            drive,
+            body,
+            u,
+            phi: Vec::new(),
+            drag: Vec::new(),
+            uf: Vec::new(),
+            impulse: Vec::new(),
+            accel: Vec3::zeros(),
+            drive_impulse: Vec3::zeros(),
+            since: 0,
+            elapsed: 0.0,
+            counters: FluidCounters::default(),
+        }
+    }
+
+    fn h(&self) -> f64 {
+        self.fluid.l / self.fluid.n() as f64
+    }
+
+    fn refresh_fraction(&mut self, p: &Particles) {
+        let l = self.fluid.l;
+        let vol: Vec<f64> = p
+            .radius
+            .iter()
+            .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+            .collect();
+        self.mean_phi = vol.iter().sum::<f64>() / (l * l * l);
+        self.m_p = p.mass.iter().sum();
+        if self.fraction == FractionSource::Local {
+            self.phi = solid_fraction(&p.pos, &vol, self.fluid.n(), self.h());
+        }
+    }
+
+    /// Evaluates the drag on every particle at its current position and velocity, and the
+    /// drive's acceleration; [`FluidEffect::drag`] and [`FluidEffect::acceleration`] give them.
+    pub fn evaluate(&mut self, p: &Particles) {
+        if self.drag.len() != p.len() {
+            self.drag = vec![Vec3::zeros(); p.len()];
+            self.uf = vec![Vec3::zeros(); p.len()];
+            self.impulse = vec![Vec3::zeros(); p.len()];
+            self.refresh_fraction(p);
+        }
+        let (n, h) = (self.fluid.n(), self.h());
+        let (u, phi_grid, mobility) = (&self.u, &self.phi, self.mobility.as_ref());
+        let (closure, rho_f, nu, mean_phi) =
+            (self.closure, self.rho_f, self.fluid.nu, self.mean_phi);
+        let local = self.fraction == FractionSource::Local;
+        let mean_law = DragAt::new(closure, mean_phi);
+        let one = |(i, (f, uf)): (usize, (&mut Vec3, &mut Vec3))| {
+            let x = p.pos[i];
+            *uf = interpolate(u, &x, n, h);
+            let law = if local {
+                let phi = super::coupling::stencil(&x, n, h)
+                    .iter()
+                    .map(|(c, w)| w * phi_grid[*c])
+                    .sum::<f64>()
+                    .clamp(0.0, 0.6);
+                DragAt::new(closure, phi)
+            } else {
+                mean_law
+            };
+            *f = corrected_drag(
+                &law,
+                *uf - p.vel[i],
+                2.0 * p.radius[i],
+                rho_f,
+                nu,
+                mobility.map(|m| m.at(&x)),
+            );
+        };
+        // Below a few thousand particles the thread hand-off costs more than the loop.
+        if p.len() < 4096 {
+            self.drag
+                .iter_mut()
+                .zip(self.uf.iter_mut())
+                .enumerate()
+                .for_each(one);
+        } else {
+            self.drag
+                .par_iter_mut()
+                .zip(self.uf.par_iter_mut())
+                .enumerate()
+                .with_min_len(1024)
+                .for_each(one);
+        }
+        self.accel = Vec3::zeros();
+        if let Some(d) = self.drive {
+            let m_p: f64 = p.mass.iter().sum();
+            let m_f = self.rho_f * self.fluid.l.powi(3);
+            let v_mean: f64 = p
+                .vel
+                .iter()
+                .zip(&p.mass)
+                .map(|(v, m)| v[d.axis] * m)
+                .sum::<f64>()
+                / m_p;
+            // The fluid's mean velocity with what it is owed since its last step (drag
+            // impulses and the drive's counter-force), so the balance is exact in between.
+            let u_mean = self.mean_velocity()[d.axis] + self.pending_momentum()[d.axis] / m_f;
+            let w = v_mean - u_mean;
+            let f_total: f64 = self.drag.iter().map(|f| f[d.axis]).sum();
+            self.accel[d.axis] += (d.slip - w) / (d.relax * (1.0 + m_p / m_f)) - f_total / m_p;
+        }
+    }
+
+    /// Drag on each particle at the last evaluation [N].
+    pub fn drag(&self) -> &[Vec3] {
+        &self.drag
+    }
+
+    /// Uniform acceleration of the particles by the drive [m/s²] (a body force such as gravity
+    /// is applied by its own effect; the fluid only carries its weight).
+    pub fn acceleration(&self) -> Vec3 {
+        self.accel
+    }
+
+    /// Books one particle step of Δt that used the last evaluation (velocities at its end) and
+    /// steps the fluid when its step is due.
+    pub fn exchange(&mut self, p: &Particles, dt: f64) {
+        let mut on_p = 0.0;
+        let mut on_f = 0.0;
+        let mut drive = 0.0;
+        for i in 0..p.len() {
+            let f = self.drag[i];
+            self.impulse[i] += f * dt;
+            on_p += f.dot(&p.vel[i]);
+            on_f -= f.dot(&self.uf[i]);
+            drive += p.mass[i] * self.accel.dot(&p.vel[i]);
+        }
+        self.counters.drag_on_particles += on_p * dt;
+        self.counters.drag_on_fluid += on_f * dt;
+        self.counters.drive_on_particles += drive * dt;
+        self.drive_impulse += self.accel * dt;
+        self.since += 1;
+        self.elapsed += dt;
+        if self.since >= self.substeps {
+            self.fluid_step(p);
+        }
+    }
+
+    fn fluid_step(&mut self, p: &Particles) {
+        let (n, h, l) = (self.fluid.n(), self.h(), self.fluid.l);
+        let dt_f = self.elapsed;
+        let cells = n * n * n;
+        let mut f = [vec![0.0; cells], vec![0.0; cells], vec![0.0; cells]];
+        for (x, j) in p.pos.iter().zip(&self.impulse) {
+            spread(&mut f, x, &(-j / dt_f), n, h);
+        }
+        // The mean pressure gradient: the particles' drive (and weight) taken from the fluid.
+        let m_p: f64 = p.mass.iter().sum();
+        let carried = self.drive_impulse / dt_f + self.body.unwrap_or_else(Vec3::zeros);
+        let uniform = -carried * m_p / (l * l * l);
+        let mean_u = self.mean_velocity();
+        for a in 0..3 {
+            for v in f[a].iter_mut() {
+                *v = (*v + uniform[a]) / self.rho_f;
+            }
+        }
+        let visc = |s: &SpectralFluid| self.rho_f * s.nu * s.enstrophy() * l * l * l;
+        let before = visc(&self.fluid);
+        self.fluid.step_forced(dt_f, &f);
+        let after = visc(&self.fluid);
+        self.u = self.fluid.velocity();
+        let mean_after = self.mean_velocity();
+        self.counters.viscous += 0.5 * (before + after) * dt_f;
+        self.counters.drive_on_fluid +=
+            uniform.dot(&(0.5 * (mean_u + mean_after))) * l * l * l * dt_f;
+        self.counters.fluid_steps += 1;
+        for j in self.impulse.iter_mut() {
+            *j = Vec3::zeros();
+        }
+        self.drive_impulse = Vec3::zeros();
+        self.since = 0;
+        self.elapsed = 0.0;
+        self.refresh_fraction(p);
+    }
+
+    /// The fluid.
+    pub fn fluid(&self) -> &SpectralFluid {
+        &self.fluid
+    }
+
+    /// Fluid velocity on the grid at the last fluid step, x-fastest [m/s].
+    pub fn velocity(&self) -> &[Vec<f64>; 3] {
+        &self.u
+    }
+
+    /// Mean fluid velocity ⟨u⟩ over the box [m/s].
+    pub fn mean_velocity(&self) -> Vec3 {
+        let cells = self.u[0].len() as f64;
+        Vec3::new(
+            self.u[0].iter().sum::<f64>() / cells,
+            self.u[1].iter().sum::<f64>() / cells,
+            self.u[2].iter().sum::<f64>() / cells,
+        )
+    }
+
+    /// Fluid kinetic energy ½ρ_f ∫|u|² dV [J].
+    pub fn energy(&self) -> f64 {
+        self.rho_f * self.fluid.energy() * self.fluid.l.powi(3)
+    }
+
+    /// Fluid momentum ρ_f ∫u dV [kg m/s].
+    pub fn momentum(&self) -> Vec3 {
+        self.mean_velocity() * (self.rho_f * self.fluid.l.powi(3))
+    }
+
+    /// The momentum the fluid is owed for the particle steps since its last step (the drag
+    /// impulses and the drive's counter-force, not yet applied) [kg m/s].
+    pub fn pending_momentum(&self) -> Vec3 {
+        -self.impulse.iter().sum::<Vec3>() - self.drive_impulse * self.m_p
+    }
+
+    /// Energy counters.
+    pub fn counters(&self) -> &FluidCounters {
+        &self.counters
+    }
+
+    /// Fluid density [kg/m³].
+    pub fn density(&self) -> f64 {
+        self.rho_f
+    }
+
+    /// Particle steps per fluid step.
+    pub fn substeps(&self) -> u64 {
+        self.substeps
+    }
+
+    /// Heap memory of the fluid effect [bytes].
+    pub fn heap_bytes(&self) -> usize {
+        let cells = self.u[0].len();
+        // Spectral state (3 complex) + physical copy (3) + scratch of one step (about 12 complex).
+        cells * (3 * 16 + 3 * 8 + 12 * 16)
+            + self.phi.capacity() * 8
+            + (self.drag.capacity() + self.uf.capacity() + self.impulse.capacity()) * 24
+    }
+}

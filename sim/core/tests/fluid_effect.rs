@@ -1,0 +1,166 @@
+//! The fluid as an effect of the particle step (ch8-9 §3), through the scene path: momentum
+//! exchange between the phases, the Stokes terminal velocity with the carried weight, and the
+//! mean-slip drive.
+
+use grains_core::scene::Scene;
+use grains_core::state::Vec3;
+use grains_core::step::World;
+
+fn build(text: &str) -> grains_core::scene::Built {
+    let scene = Scene::parse("test.toml", text).expect("scene parses");
+    scene.build().unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn particle_momentum(w: &World) -> Vec3 {
+    let p = &w.particles;
+    p.vel.iter().zip(&p.mass).map(|(v, m)| v * *m).sum()
+}
+
+const GAS: &str = r#"
+seed = 3
+[domain]
+solid_fraction = 0.2
+[particles]
+count = 300
+diameter = 1.0
+density = 1.0
+[initial]
+placement = "random"
+temperature = 1.0
+[effects.contact]
+model = "lsd"
+k_star = 1.0e4
+restitution = 0.8
+[effects.fluid]
+model = "spectral"
+cells = 8
+density_ratio = 10.0
+re_t = 3.0
+[time]
+steps = 4000
+"#;
+
+#[test]
+fn fluid_and_particles_exchange_momentum_to_round_off() {
+    // A light fluid (ρ_s/ρ_f = 10) so the exchange is large; inelastic collisions.
+    let mut b = build(GAS);
+    b.stepper.ensure_primed(&b.world);
+    let dt = b.stepper.dt;
+    let drag_sum = |b: &grains_core::scene::Built| -> Vec3 {
+        b.stepper.fluid().expect("fluid").drag().iter().sum()
+    };
+    // Velocity Verlet gives the particles (F_0 + F_n)/2 dt at the ends, the fluid F_k dt
+    // per step: P_p + P_f + pending + F_n dt/2 is invariant.
+    let total = |b: &grains_core::scene::Built| -> Vec3 {
+        let f = b.stepper.fluid().expect("fluid");
+        particle_momentum(&b.world) + f.momentum() + f.pending_momentum() + drag_sum(b) * dt / 2.0
+    };
+    let p0 = total(&b);
+    let scale: f64 = b
+        .world
+        .particles
+        .vel
+        .iter()
+        .zip(&b.world.particles.mass)
+        .map(|(v, m)| v.norm() * m)
+        .sum();
+    let mut exchanged = 0.0f64;
+    for _ in 0..4000 {
+        b.stepper.step(&mut b.world, &mut ()).expect("stable");
+        exchanged = exchanged.max(b.stepper.fluid().unwrap().momentum().norm());
+    }
+    let drift = (total(&b) - p0).norm();
+    let steps = b.stepper.fluid().unwrap().counters().fluid_steps;
+    println!(
+        "momentum drift {drift:.3e} of Σm|v| = {scale:.3e}; largest fluid momentum {exchanged:.3e}; {steps} fluid steps"
+    );
+    assert!(steps > 10, "the fluid stepped {steps} times");
+    assert!(exchanged > 1e-3 * scale, "the phases exchanged little");
+    assert!(drift < 1e-12 * scale, "drift {drift:e}");
+}
+
+#[test]
+fn a_settling_particle_reaches_the_stokes_velocity_with_its_weight_carried() {
+    // One sphere, d = 0.05 of a cell, gravity; the mean pressure gradient carries its weight, so
+    // the fluid far from it is at rest in the frame of zero total momentum (ch8-9 §1.4).
+    let text = r#"
+[domain]
+box = [8.0, 8.0, 8.0]
+[particles]
+count = 1
+diameter = 0.05
+density = 1000.0
+[initial]
+temperature = 0.0
+[reference]
+speed = 1.0e-3
+max_speed = 1.0e-2
+[effects.contact]
+model = "lsd"
+stiffness = 10.0
+restitution = 1.0
+[effects.gravity]
+g = [0.0, 0.0, -0.0152788745]
+[effects.fluid]
+model = "spectral"
+cells = 8
+density = 1.0
+viscosity = 1.0
+closure = "stokes"
+correction = true
+[time]
+dt = 6.9e-3
+duration = 20.0
+"#;
+    let mut b = build(text);
+    let p = &b.world.particles;
+    let (m, d) = (p.mass[0], 2.0 * p.radius[0]);
+    let g = 0.0152788745;
+    let v_t = m * g / (3.0 * std::f64::consts::PI * d);
+    for _ in 0..b.steps {
+        b.stepper.step(&mut b.world, &mut ()).expect("stable");
+    }
+    let f = b.stepper.fluid().unwrap();
+    let fall = f.mean_velocity().z - b.world.particles.vel[0].z;
+    let rel = fall / v_t - 1.0;
+    println!(
+        "fall speed {fall:.6e} vs Stokes {v_t:.6e}: {:+.3} %",
+        rel * 100.0
+    );
+    assert!(rel.abs() < 0.02, "terminal velocity off by {rel:e}");
+}
+
+#[test]
+fn the_drive_holds_the_mean_slip_at_its_target() {
+    let text = GAS
+        .replace(
+            "re_t = 3.0",
+            "drive_re = 10.0\ndrive_slip = 1.0\ndrive_relax_steps = 5.0",
+        )
+        .replace("restitution = 0.8", "restitution = 1.0")
+        .replace("steps = 4000", "steps = 6000");
+    let mut b = build(&text);
+    let w_target = b.table.get("W_slip").expect("W_slip row");
+    for _ in 0..b.steps {
+        b.stepper.step(&mut b.world, &mut ()).expect("stable");
+    }
+    let p = &b.world.particles;
+    let m: f64 = p.mass.iter().sum();
+    let v = particle_momentum(&b.world) / m;
+    let f = b.stepper.fluid().unwrap();
+    // The fluid's mean with what it is owed since its last step, as the drive balances it.
+    let m_f = f.density() * b.world.domain.volume();
+    let w = v.x - f.mean_velocity().x - f.pending_momentum().x / m_f;
+    println!(
+        "slip {w:.6} vs target {w_target:.6}; fluid momentum {:.3e}, particles {:.3e}",
+        f.momentum().x,
+        m * v.x
+    );
+    assert!((w / w_target - 1.0).abs() < 1e-3, "slip {w} vs {w_target}");
+    // The drive moves momentum between the phases only: the total stays at zero.
+    let total = m * v.x + f.momentum().x + f.pending_momentum().x;
+    assert!(
+        total.abs() < 1e-3 * m * w_target,
+        "total momentum {total:e}"
+    );
+}
