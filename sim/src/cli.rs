@@ -140,6 +140,9 @@ pub struct StudyArgs {
 pub enum ValidateCase {
     /// The homogeneously cooling gas against Haff, eq. 3.6, eq. 3.7 and the Z ODE (ch3).
     Cooling,
+    /// The homogeneously cooling gas-solid flow, elastic and ε = 0.8, over independent seeds,
+    /// against the mean-field ODE of ch8 eq. 8.2.
+    GasSolid,
 }
 
 /// `grains validate`.
@@ -154,9 +157,13 @@ pub struct ValidateArgs {
     /// Use the full-size thesis scenes instead of the small variants (days of computing).
     #[arg(long)]
     pub full: bool,
-    /// Output directory for the analyzer tables (Arrow IPC) and the PNG figures.
-    #[arg(long, default_value = "validation/cooling")]
-    pub out: PathBuf,
+    /// Independent seeds per scene (gas-solid), >= 1.
+    #[arg(long, default_value_t = 5)]
+    pub seeds: u64,
+    /// Output directory for the analyzer tables (Arrow IPC) and the PNG figures (default
+    /// validation/<case>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     #[command(flatten)]
     pub run: AnalyzedArgs,
 }

@@ -162,7 +162,8 @@ where
                         .draw_series(pts.into_iter().map(|q| Circle::new(q, 3, c.filled())))
                         .map_err(|e| anyhow::anyhow!("{e:?}"))?,
                 };
-                if text {
+                // A series without a name (one of many alike) stays out of the legend.
+                if text && !s.name.is_empty() {
                     drawn.label(&s.name).legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
                     });

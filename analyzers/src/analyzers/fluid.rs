@@ -4,8 +4,9 @@
 //! E_f, particle energy E_p (translation + rotation + the pair laws' potential), and over the interval since the
 //! previous frame the rates of viscous dissipation, drag work on the particles and on the fluid,
 //! their sum (−: the slip dissipation of the interphase drag), the drive's power on both phases,
-//! and the budget residual d(E_p + E_f)/dt − (drive − viscous − slip) = −(collisional
-//! dissipation) + integration error (0 for elastic spheres up to the time step's error).
+//! the collisional dissipation (dashpots and friction, from the step's energy counters when the
+//! frame carries them; 0 otherwise), and the budget residual
+//! d(E_p + E_f)/dt − (drive − viscous − slip − collisional), the integration error.
 
 use crate::analyzer::{Analyzer, AnalyzerError, FrameCtx, Output, RunInfo};
 use crate::table::Table;
@@ -14,7 +15,7 @@ use grains_stream::schema::frame_hydro::FrameHydro;
 /// The fluid analyzer.
 #[derive(Default)]
 pub struct Fluid {
-    last: Option<(f64, f64, FrameHydro)>,
+    last: Option<(f64, f64, FrameHydro, Option<f64>)>,
     worst: f64,
     scale: f64,
 }
@@ -48,7 +49,11 @@ impl Analyzer for Fluid {
         let time = ctx.header.time;
         let nan = f64::NAN;
         let (mut visc, mut on_p, mut on_f, mut drive, mut resid) = (nan, nan, nan, nan, nan);
-        if let Some((t1, e1, h1)) = self.last {
+        // Collisional dissipation (dashpots, friction) from the step's counters when the frame
+        // carries them (on by default in gas-solid scenes).
+        let lost = f.stress.map(|s| s.energy.dashpot + s.energy.friction);
+        let mut coll = nan;
+        if let Some((t1, e1, h1, lost1)) = self.last {
             let dt = time - t1;
             if dt > 0.0 {
                 visc = (h.viscous - h1.viscous) / dt;
@@ -59,12 +64,16 @@ impl Analyzer for Fluid {
                     - h1.drive_on_fluid)
                     / dt;
                 let de = (e_p + h.energy - e1 - h1.energy) / dt;
-                resid = de - (drive - visc + on_p + on_f);
+                coll = match (lost, lost1) {
+                    (Some(a), Some(b)) => (a - b) / dt,
+                    _ => 0.0,
+                };
+                resid = de - (drive - visc + on_p + on_f - coll);
                 self.scale = self.scale.max(visc.abs()).max((on_p + on_f).abs());
                 self.worst = self.worst.max(resid.abs());
             }
         }
-        self.last = Some((time, e_p, h));
+        self.last = Some((time, e_p, h, lost));
         let out = Table::new()
             .f64("time", vec![time])
             .f64("E_fluid", vec![h.energy])
@@ -77,6 +86,7 @@ impl Analyzer for Fluid {
             .f64("drag_power_fluid", vec![on_f])
             .f64("slip_dissipation", vec![-(on_p + on_f)])
             .f64("drive_power", vec![drive])
+            .f64("collisional_dissipation", vec![coll])
             .f64("budget_residual", vec![resid])
             .output("fluid", ctx.header)?;
         Ok(vec![out])

@@ -26,7 +26,7 @@ pub struct GasSolid {
     plateau_since: Option<f64>,
     sum: f64,
     count: u64,
-    last: Option<(f64, f64, f64)>,
+    last: Option<(f64, f64, f64, f64, f64)>,
 }
 
 impl GasSolid {
@@ -149,7 +149,7 @@ impl Analyzer for GasSolid {
             self.sum += f_norm;
             self.count += 1;
         }
-        self.last = Some((t_star, t / t0.max(f64::MIN_POSITIVE), ode));
+        self.last = Some((t_star, t, t0, ode, w_par));
         let out = Table::new()
             .f64("time", vec![time])
             .f64("t_star", vec![t_star])
@@ -178,11 +178,16 @@ impl Analyzer for GasSolid {
 
     fn summary(&self) -> Option<String> {
         let mut s = match self.last {
-            Some((ts, t, ode)) if ode.is_finite() => format!(
-                "t* = {ts:.3}: T/T0 = {t:.5}, mean-field ODE (ch8 eq. 8.2) {ode:.5}, ratio {:.4}",
-                t / ode
+            Some((ts, t, t0, ode, _)) if ode.is_finite() => format!(
+                "t* = {ts:.3}: T/T0 = {:.5}, mean-field ODE (ch8 eq. 8.2) {ode:.5}, ratio {:.4}",
+                t / t0,
+                t / t0 / ode
             ),
-            Some((_, t, _)) => format!("T/T0 = {t:.5}"),
+            // A run from rest (SGSF): the temperature against the slip.
+            Some((_, t, _, _, w)) if w != 0.0 => {
+                format!("T = {t:.5e}, sqrt(T)/|W| = {:.5}", t.sqrt() / w.abs())
+            }
+            Some((_, t, _, _, _)) => format!("T = {t:.5e}"),
             None => "no frames".into(),
         };
         if let Some(t) = self.plateau_since {

@@ -13,6 +13,7 @@ pub mod study;
 pub mod sweep;
 pub mod topics;
 pub mod validate;
+pub mod validate_gas_solid;
 
 use grains_core::scene::Scene;
 use std::path::Path;

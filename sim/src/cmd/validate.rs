@@ -222,11 +222,15 @@ fn report(name: &str, dir: &Path, out: &Path) -> anyhow::Result<()> {
 
 /// Runs the validation.
 pub fn exec(a: ValidateArgs) -> anyhow::Result<ExitCode> {
-    match a.case {
-        ValidateCase::Cooling => {}
+    if a.case == ValidateCase::GasSolid {
+        return super::validate_gas_solid::exec(a);
     }
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let tables = a.out.join("tables");
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("validation/cooling"));
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let tables = out.join("tables");
     let mut worst = ExitCode::SUCCESS;
     let runner = AnalyzedRun {
         args: &a.run,
@@ -257,7 +261,7 @@ pub fn exec(a: ValidateArgs) -> anyhow::Result<ExitCode> {
             }
             continue;
         }
-        report(&name, &tables.join(&run_id), &a.out)?;
+        report(&name, &tables.join(&run_id), &out)?;
         println!("{name}: tables in {}", tables.join(&run_id).display());
     }
     Ok(worst)

@@ -511,22 +511,24 @@ impl Scene {
         let output = f.output.clone().unwrap_or_default();
         let forces = output.forces.unwrap_or(false);
         let contacts = output.contacts.unwrap_or(false) || forces;
-        let stress = output.stress.unwrap_or(sheared) || contacts;
+        // Sheared and gas-solid scenes publish the energy counters their budgets need.
+        let stress = output
+            .stress
+            .unwrap_or(sheared || f.effects.contains_key("fluid"))
+            || contacts;
         let body = composed.body;
         let mut stepper = Stepper::new(composed.kernel, composed.body, ts.dt, guard);
         let mut fluid_every = 0;
         if let Some(raw) = self.file.effects.get("fluid") {
             let mut raw = raw.clone();
             raw.remove("model");
-            let r = self.resolve_fluid(
-                &raw,
-                &world,
-                ts.dt,
+            let step = super::fluid::ParticleStep {
+                dt: ts.dt,
                 v_max,
                 body,
-                groups.restitution,
-                &mut table,
-            )?;
+                restitution: groups.restitution,
+            };
+            let r = self.resolve_fluid(&raw, &world, &step, &mut table)?;
             fluid_every = r.publish_every;
             stepper.set_fluid(r.effect);
         }

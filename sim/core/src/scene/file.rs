@@ -156,7 +156,8 @@ pub struct OutputSpec {
     /// Steps between published frames, ≥ 1 (default 100).
     pub every: Option<u64>,
     /// Publish the stress split by kind and the energy counters with every frame (default
-    /// false; costs one pass over the pairs per step when on). On by default in sheared scenes.
+    /// false; costs one pass over the pairs per step when on). On by default in sheared and
+    /// gas-solid scenes.
     pub stress: Option<bool>,
     /// Publish the contact list (pairs, separation, normal, tangential and cohesive force) with
     /// every frame (default false; turns the stress diagnostics on).

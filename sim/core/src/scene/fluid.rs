@@ -54,6 +54,19 @@ struct FluidSpec {
     publish_every: Option<u64>,
 }
 
+/// What the fluid needs of the resolved particle step.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct ParticleStep {
+    /// Particle time step [s].
+    pub dt: f64,
+    /// Largest expected speed [m/s].
+    pub v_max: f64,
+    /// Body acceleration of the particles, whose weight the fluid carries [m/s²].
+    pub body: Option<Vec3>,
+    /// Non-cohesive restitution (for the mean-field A*).
+    pub restitution: f64,
+}
+
 /// The resolved fluid of a scene.
 pub struct ResolvedFluid {
     /// The effect, ready for the stepper.
@@ -65,18 +78,21 @@ pub struct ResolvedFluid {
 const S: &str = "effects.fluid";
 
 impl Scene {
-    /// Resolves `[effects.fluid]` for the built `world` (particle step `dt`, largest expected
-    /// speed `v_max`, body acceleration `body`) and adds its rows and warnings to `table`.
+    /// Resolves `[effects.fluid]` for the built `world` and the resolved particle step, and adds
+    /// its rows and warnings to `table`.
     pub(super) fn resolve_fluid(
         &self,
         raw: &toml::Table,
         world: &World,
-        dt: f64,
-        v_max: f64,
-        body: Option<Vec3>,
-        eps: f64,
+        step: &ParticleStep,
         table: &mut ResolvedTable,
     ) -> Result<ResolvedFluid, SceneError> {
+        let ParticleStep {
+            dt,
+            v_max,
+            body,
+            restitution: eps,
+        } = *step;
         let spec: FluidSpec = raw
             .clone()
             .try_into()
