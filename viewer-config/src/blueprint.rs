@@ -79,12 +79,25 @@ pub fn panels(kind: &str) -> Vec<(&'static str, Vec<&'static str>)> {
             ),
         ],
         "gas-solid" => vec![
-            ("granular temperature", vec!["frame/temperature"]),
+            (
+                "T/T0 against the mean-field ODE",
+                vec![
+                    "analysis/gas_solid/T_over_T0",
+                    "analysis/gas_solid/T_ode_over_T0",
+                ],
+            ),
             (
                 "fluid energy and transfer",
-                vec!["analysis/fluid/energy", "analysis/fluid/dissipation"],
+                vec![
+                    "analysis/fluid/E_fluid",
+                    "analysis/fluid/dissipation",
+                    "analysis/fluid/slip_dissipation",
+                ],
             ),
-            ("mean slip", vec!["analysis/slip/reynolds"]),
+            (
+                "mean slip and drag",
+                vec!["analysis/gas_solid/Re_slip", "analysis/gas_solid/drag_F"],
+            ),
         ],
         _ => vec![("kinetic temperature", vec!["frame/temperature"])],
     }
