@@ -184,10 +184,13 @@ fn bagnold_run(n: usize, rate: f64, k: f64, warm: f64, strain: f64, seed: u64) -
     let text = scene(n, 0.5, rate, strain, "")
         .replace("stiffness = 1.0e5", &format!("stiffness = {k:e}"))
         .replace("seed = 7", &format!("seed = {seed}"));
-    let mut b = Scene::parse("bagnold.toml", &text)
-        .unwrap()
-        .build()
-        .unwrap();
+    steady_stress(&text, rate, warm)
+}
+
+/// τ/(ρD²γ̇²), T/(γ̇D)², P/(ρD²γ̇²) (D = 1) averaged from strain `warm` to the end of the scene
+/// `text`, each with its standard error from 10 block means.
+fn steady_stress(text: &str, rate: f64, warm: f64) -> [(f64, f64); 3] {
+    let mut b = Scene::parse("steady.toml", text).unwrap().build().unwrap();
     let every = ((0.05 / (rate * b.stepper.dt)) as u64).max(1);
     let rho = b.world.particles.mass[0] / (std::f64::consts::PI / 6.0);
     let s2 = rho * rate * rate;
@@ -241,6 +244,52 @@ fn bagnold_scaling_holds_between_shear_rates_a_factor_4_apart() {
         assert!(
             d < 3.0 * (sa * sa + sb * sb).sqrt() && d < 0.1 * b,
             "quantity {k}: {a} ± {sa} vs {b} ± {sb}"
+        );
+    }
+}
+
+#[test]
+fn the_ch2_s7_invariance_holds_gamma_dot_over_100_with_a_and_k_over_1e4() {
+    // ch2 §7: the dimensionless groups of a cohesive shear (Ha_γ̇ ∝ A/γ̇², k* ∝ k/γ̇², ε, D/d0)
+    // are unchanged when γ̇ → γ̇/100, A → A/1e4, k → k/1e4, so the scaled stress must be the
+    // same within its statistical error. Given dimensionally (hamaker, stiffness), not through
+    // ha0 or k_star, so the scene resolves each run on its own.
+    let cohesive = |rate: f64, a: f64, k: f64| {
+        scene(
+            500,
+            0.5,
+            rate,
+            15.0,
+            &format!(
+                "[effects.cohesion]\nmodel = \"vdw_well\"\nwell = \"offset\"\nhamaker = {a:e}\nd0_ratio = 100.0\ncutoff = 10.0\n"
+            ),
+        )
+        .replace("stiffness = 1.0e5", &format!("stiffness = {k:e}"))
+    };
+    // Hamaker constant of Ha_γ̇ = 1 at γ̇ = 1 (ch4 §1.3), read from a scene given by ha0.
+    let probe = scene(
+        500,
+        0.5,
+        1.0,
+        15.0,
+        "[effects.cohesion]\nmodel = \"vdw_well\"\nwell = \"offset\"\nha0 = 1.0\nd0_ratio = 100.0\ncutoff = 10.0\n",
+    );
+    let built = Scene::parse("probe.toml", &probe).unwrap().build().unwrap();
+    let a = built.table.get("A").expect("resolved Hamaker constant A");
+    let fast = steady_stress(&cohesive(1.0, a, 1e5), 1.0, 5.0);
+    // The initial thermal velocities scale with γ̇ too.
+    let slow_text =
+        cohesive(0.01, a * 1e-4, 10.0).replace("temperature = 0.01", "temperature = 1e-6");
+    assert!(slow_text.contains("temperature = 1e-6"));
+    let slow = steady_stress(&slow_text, 0.01, 5.0);
+    println!(
+        "A = {a:e}; tau*, T*, P* (mean, s.e.): gamma_dot = 1 {fast:?}, gamma_dot = 0.01 {slow:?}"
+    );
+    for k in 0..3 {
+        let ((x, sx), (y, sy)) = (fast[k], slow[k]);
+        assert!(
+            (x - y).abs() < 3.0 * (sx * sx + sy * sy).sqrt(),
+            "quantity {k}: {x} ± {sx} vs {y} ± {sy}"
         );
     }
 }
