@@ -4,17 +4,15 @@
 //! is recorded on `frame/fluid` and agrees with the fluid state the particle frames carry, the
 //! two-point analyzer sees the hydrodynamic channel, and ε = 0.8 cools faster than ε = 1.
 
-use arrow::array::Float64Array;
-use arrow::ipc::reader::FileReader;
+mod common;
+
+use common::{column, sibling};
+
 use grains_stream::recorded::read_mcap;
 use grains_stream::schema::{fluid, particles};
 use grains_stream::topic::streams;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
-
-fn sibling(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_BIN_EXE_grains-analyze")).with_file_name(name)
-}
 
 fn scene(eps: f64) -> String {
     format!(
@@ -23,23 +21,6 @@ fn scene(eps: f64) -> String {
 [effects.fluid]\nmodel = \"spectral\"\ncells = 8\ndensity_ratio = 1000.0\nre_t = 3.0\n\
 [time]\nduration = 6.0\n[output]\nevery = 1000\n"
     )
-}
-
-fn column(file: &Path, name: &str) -> Vec<f64> {
-    let r = FileReader::try_new(std::fs::File::open(file).unwrap(), None).unwrap();
-    let mut out = Vec::new();
-    for b in r {
-        let b = b.unwrap();
-        let c = b.column_by_name(name).unwrap_or_else(|| panic!("{name}"));
-        out.extend(
-            c.as_any()
-                .downcast_ref::<Float64Array>()
-                .unwrap()
-                .values()
-                .iter(),
-        );
-    }
-    out
 }
 
 /// Runs the scene recorded (with per-kind forces), then the analyzers named over its MCAP;

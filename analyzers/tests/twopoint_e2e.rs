@@ -3,36 +3,15 @@
 //! `grains-analyze twopoint --from`, closes its weak-form budgets and separates the direct pair
 //! interaction (the contact list is there, the direct contact channel is nonzero).
 
-use arrow::array::{Float64Array, UInt64Array, UInt8Array};
-use arrow::ipc::reader::FileReader;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn sibling(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_BIN_EXE_grains-analyze")).with_file_name(name)
-}
+use common::{column, sibling};
+
+use std::process::Command;
 
 const SCENE: &str = "name = \"tp\"\nseed = 4\n[domain]\nsolid_fraction = 0.2\n[particles]\ncount = 400\ndiameter = 1.0\ndensity = 1.0\n\
 [initial]\ntemperature = 1.0\n[effects.contact]\nmodel = \"lsd\"\nstiffness = 1e5\nrestitution = 0.7\n\
 [effects.cohesion]\nmodel = \"vdw_well\"\nha0 = 0.5\nd0_ratio = 100.0\n[time]\nsteps = 600\nsteps_per_contact = 100\nsteps_per_well = 100\n[output]\nevery = 1\n";
-
-fn column(file: &Path, name: &str) -> Vec<f64> {
-    let r = FileReader::try_new(std::fs::File::open(file).unwrap(), None).unwrap();
-    let mut out = Vec::new();
-    for b in r {
-        let b = b.unwrap();
-        let c = b.column_by_name(name).unwrap_or_else(|| panic!("{name}"));
-        if let Some(f) = c.as_any().downcast_ref::<Float64Array>() {
-            out.extend(f.values().iter().copied());
-        } else if let Some(u) = c.as_any().downcast_ref::<UInt64Array>() {
-            out.extend(u.values().iter().map(|&v| v as f64));
-        } else {
-            let u = c.as_any().downcast_ref::<UInt8Array>().unwrap();
-            out.extend(u.values().iter().map(|&v| f64::from(v)));
-        }
-    }
-    out
-}
 
 #[test]
 fn launched_twopoint_gets_forces_and_closes_its_budgets_offline() {

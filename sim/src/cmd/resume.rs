@@ -37,6 +37,15 @@ pub fn exec(args: ResumeArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(2));
         }
     };
+    if b.stepper.fluid().is_some() {
+        // A checkpoint holds the particles and their contacts, not the fluid's field; resuming
+        // with a fresh quiescent fluid would silently change the run.
+        eprintln!(
+            "error: {}: the run has [effects.fluid], whose velocity field checkpoints do not hold; gas-solid runs cannot be resumed (start the scene again)",
+            args.from.display()
+        );
+        return Ok(ExitCode::from(2));
+    }
     b.world.particles = cp.particles.clone();
     b.world.step = cp.step;
     b.world.time = cp.time;

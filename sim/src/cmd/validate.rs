@@ -34,11 +34,12 @@ fn crossing(s: &[f64], y: &[f64], level: f64) -> Option<f64> {
     })
 }
 
-fn scene_list(a: &ValidateArgs) -> Vec<PathBuf> {
+/// The scenes named with `--scene`, else `defaults` (their full-size versions with `--full`).
+pub(super) fn scene_list(a: &ValidateArgs, defaults: &[&str]) -> Vec<PathBuf> {
     if !a.scenes.is_empty() {
         return a.scenes.clone();
     }
-    DEFAULT_SCENES
+    defaults
         .iter()
         .map(|n| {
             PathBuf::from(if a.full {
@@ -238,7 +239,7 @@ pub fn exec(a: ValidateArgs) -> anyhow::Result<ExitCode> {
         tables: &tables,
         stop: stop_flag(),
     };
-    for path in scene_list(&a) {
+    for path in scene_list(&a, &DEFAULT_SCENES) {
         let scene = match super::load_scene(Some(&path)) {
             Ok(s) => s,
             Err(e) => {

@@ -53,20 +53,7 @@ pub fn exec(a: ValidateArgs) -> anyhow::Result<ExitCode> {
         tables: &tables,
         stop: stop_flag(),
     };
-    let names: Vec<PathBuf> = if a.scenes.is_empty() {
-        SCENES
-            .iter()
-            .map(|n| {
-                PathBuf::from(if a.full {
-                    n.trim_end_matches("-small")
-                } else {
-                    n
-                })
-            })
-            .collect()
-    } else {
-        a.scenes.clone()
-    };
+    let names = super::validate::scene_list(&a, &SCENES);
     let mut panels = Vec::new();
     for path in names {
         let mut scene = match super::load_scene(Some(&path)) {
