@@ -51,7 +51,8 @@ pub enum FractionSource {
 pub struct FluidCounters {
     /// Work of the drag on the particles, ∫ Σ F_i·v_i dt (negative while the fluid brakes them).
     pub drag_on_particles: f64,
-    /// Work of the drag reaction on the fluid, ∫ Σ −F_i·u(x_i) dt.
+    /// Work of the drag reaction on the fluid, Σ over fluid steps of −Σ_i J_i·ū(x_i) (J_i the
+    /// impulse of the step, ū the mean of the fluid velocity before and after it).
     pub drag_on_fluid: f64,
     /// Viscous dissipation of the fluid, ∫ ρ_f ν ⟨|ω|²⟩ L³ dt (trapezoid over fluid steps).
     pub viscous: f64,
@@ -233,17 +234,14 @@ impl FluidEffect {
     /// steps the fluid when its step is due.
     pub fn exchange(&mut self, p: &Particles, dt: f64) {
         let mut on_p = 0.0;
-        let mut on_f = 0.0;
         let mut drive = 0.0;
         for i in 0..p.len() {
             let f = self.drag[i];
             self.impulse[i] += f * dt;
             on_p += f.dot(&p.vel[i]);
-            on_f -= f.dot(&self.uf[i]);
             drive += p.mass[i] * self.accel.dot(&p.vel[i]);
         }
         self.counters.drag_on_particles += on_p * dt;
-        self.counters.drag_on_fluid += on_f * dt;
         self.counters.drive_on_particles += drive * dt;
         self.drive_impulse += self.accel * dt;
         self.since += 1;
@@ -273,9 +271,23 @@ impl FluidEffect {
         }
         let visc = |s: &SpectralFluid| self.rho_f * s.nu * s.enstrophy() * l * l * l;
         let before = visc(&self.fluid);
+        let u_before = std::mem::take(&mut self.u);
         self.fluid.step_forced(dt_f, &f);
         let after = visc(&self.fluid);
         self.u = self.fluid.velocity();
+        // The work of the spread reaction on the fluid over its step, trapezoid in time: the
+        // spread and the interpolation are adjoint, and the parts of the force the projection
+        // and the dealiasing remove do no work on the divergence-free, dealiased field.
+        let on_f: f64 = p
+            .pos
+            .iter()
+            .zip(&self.impulse)
+            .map(|(x, j)| {
+                let u = 0.5 * (interpolate(&u_before, x, n, h) + interpolate(&self.u, x, n, h));
+                -j.dot(&u)
+            })
+            .sum();
+        self.counters.drag_on_fluid += on_f;
         let mean_after = self.mean_velocity();
         self.counters.viscous += 0.5 * (before + after) * dt_f;
         self.counters.drive_on_fluid +=
