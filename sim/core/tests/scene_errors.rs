@@ -122,3 +122,48 @@ fn unknown_top_level_key_has_its_line() {
         &["scene.toml:", "unknown field `colour`"],
     );
 }
+
+/// BASE without cohesion, with a fluid (`extra` appended to its table).
+fn fluid_scene(extra: &str) -> String {
+    let i = BASE.find("[effects.cohesion]").expect("base has cohesion");
+    let j = BASE.find("[time]").expect("base has time");
+    format!(
+        "{}[effects.fluid]\nmodel = \"spectral\"\n{extra}\n{}",
+        &BASE[..i],
+        &BASE[j..]
+    )
+}
+
+#[test]
+fn fluid_keys_out_of_range_are_named() {
+    let ok = "cells = 8\ndensity_ratio = 1000.0\nre_t = 3.0\n";
+    Scene::parse("scene.toml", &fluid_scene(ok))
+        .unwrap()
+        .build()
+        .unwrap();
+    check(
+        &fluid_scene(&ok.replace("cells = 8", "cells = 12")),
+        &["effects.fluid.cells", "a power of two in [8, 256]"],
+    );
+    check(
+        &fluid_scene(&format!("{ok}density = 1.2\n")),
+        &["effects.fluid", "exactly one of density or density_ratio"],
+    );
+    check(
+        &fluid_scene(&ok.replace("re_t = 3.0", "re_t = 3.0\nviscosity = 0.1")),
+        &["effects.fluid", "exactly one of viscosity, re_t"],
+    );
+    // Spheres as large as a cell cannot have the undisturbed-velocity correction.
+    check(
+        &fluid_scene(&format!("{ok}correction = true\n")),
+        &["effects.fluid.correction", "c M < 0.5"],
+    );
+    check(
+        &fluid_scene(ok).replace("model = \"spectral\"", "model = \"lbm\""),
+        &["unknown fluid model 'lbm'"],
+    );
+    check(
+        &fluid_scene(&format!("{ok}drive_axis = \"w\"\ndrive_re = 30.0\n")),
+        &["effects.fluid.drive_axis", "allowed: x, y, z"],
+    );
+}

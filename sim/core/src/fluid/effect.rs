@@ -79,7 +79,6 @@ pub struct FluidEffect {
     u: [Vec<f64>; 3],
     phi: Vec<f64>,
     drag: Vec<Vec3>,
-    uf: Vec<Vec3>,
     impulse: Vec<Vec3>,
     accel: Vec3,
     drive_impulse: Vec3,
@@ -119,7 +118,6 @@ impl FluidEffect {
             u,
             phi: Vec::new(),
             drag: Vec::new(),
-            uf: Vec::new(),
             impulse: Vec::new(),
             accel: Vec3::zeros(),
             drive_impulse: Vec3::zeros(),
@@ -152,7 +150,6 @@ impl FluidEffect {
     pub fn evaluate(&mut self, p: &Particles) {
         if self.drag.len() != p.len() {
             self.drag = vec![Vec3::zeros(); p.len()];
-            self.uf = vec![Vec3::zeros(); p.len()];
             self.impulse = vec![Vec3::zeros(); p.len()];
             self.refresh_fraction(p);
         }
@@ -162,9 +159,9 @@ impl FluidEffect {
             (self.closure, self.rho_f, self.fluid.nu, self.mean_phi);
         let local = self.fraction == FractionSource::Local;
         let mean_law = DragAt::new(closure, mean_phi);
-        let one = |(i, (f, uf)): (usize, (&mut Vec3, &mut Vec3))| {
+        let one = |(i, f): (usize, &mut Vec3)| {
             let x = p.pos[i];
-            *uf = interpolate(u, &x, n, h);
+            let uf = interpolate(u, &x, n, h);
             let law = if local {
                 let phi = super::coupling::stencil(&x, n, h)
                     .iter()
@@ -177,7 +174,7 @@ impl FluidEffect {
             };
             *f = corrected_drag(
                 &law,
-                *uf - p.vel[i],
+                uf - p.vel[i],
                 2.0 * p.radius[i],
                 rho_f,
                 nu,
@@ -186,15 +183,10 @@ impl FluidEffect {
         };
         // Below a few thousand particles the thread hand-off costs more than the loop.
         if p.len() < 4096 {
-            self.drag
-                .iter_mut()
-                .zip(self.uf.iter_mut())
-                .enumerate()
-                .for_each(one);
+            self.drag.iter_mut().enumerate().for_each(one);
         } else {
             self.drag
                 .par_iter_mut()
-                .zip(self.uf.par_iter_mut())
                 .enumerate()
                 .with_min_len(1024)
                 .for_each(one);
@@ -359,6 +351,6 @@ impl FluidEffect {
         // Spectral state (3 complex) + physical copy (3) + scratch of one step (about 12 complex).
         cells * (3 * 16 + 3 * 8 + 12 * 16)
             + self.phi.capacity() * 8
-            + (self.drag.capacity() + self.uf.capacity() + self.impulse.capacity()) * 24
+            + (self.drag.capacity() + self.impulse.capacity()) * 24
     }
 }
