@@ -255,7 +255,7 @@ fn blueprint_files_hold_one_blueprint_per_kind() {
     for (kind, view) in [
         ("cooling", "T/T0 against Haff, eq. 3.6 and Müller"),
         ("shear", "stress: σ*, μ"),
-        ("gas-solid", "granular temperature"),
+        ("gas-solid", "T/T0 against the mean-field ODE"),
         ("collision", "kinetic temperature"),
     ] {
         let s = summary(&py, &d.join(format!("{kind}.rbl")), None);

@@ -1,6 +1,6 @@
 //! `gas_solid`: the particle phase of a gas-solid run (ch8-9 §4): the granular temperature
 //! T = ⟨u′·u′⟩/3 (mean removed) against the mean-field ODE of ch8 eqs. 8.1–8.2 with the run's
-//! A* and B*, its split along and across the drive axis, and the mean slip W = ⟨v⟩ − ⟨u⟩ with
+//! A* and B*, its split along and across the drive axis (x without a drive), and the mean slip W = ⟨v⟩ − ⟨u⟩ with
 //! the global drag in the closures' normalisation F = −ΣF_d·Ŵ/(N 3πμD(1 − φ)|W|) (ch8-9 §3.2);
 //! with a drive, a plateau flag on F (the window's drift within its noise, as `temperature` detects steady
 //! shear) so time averages start only after the drag has settled (ch8-9 §5.4).
@@ -114,12 +114,8 @@ impl Analyzer for GasSolid {
         };
         let u = Vec3::from(h.mean_u);
         let w = mean - u;
-        // Along the drive axis, or along the slip itself without a drive.
-        let dir = match self.axis {
-            Some(a) => Vec3::ith(a.min(2), 1.0),
-            None if w.norm() > 0.0 => w / w.norm(),
-            None => Vec3::x(),
-        };
+        // Along the drive axis (x without a drive, where the split only checks isotropy).
+        let dir = Vec3::ith(self.axis.unwrap_or(0).min(2), 1.0);
         let w_par = w.dot(&dir);
         let t_par = dir.component_mul(&dir).dot(&var);
         let t_perp = (3.0 * t - t_par) / 2.0;
