@@ -9,12 +9,10 @@ use grains_core::domain::PeriodicBox;
 use grains_core::Vec3;
 use grains_stream::recorded::read_mcap;
 use grains_stream::schema::{particles, run_start};
-use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn sibling(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_BIN_EXE_grains-analyze")).with_file_name(name)
-}
+mod common;
+
+use common::run_recorded;
 
 const SCENE: &str = "name = \"cl\"\nkind = \"shear\"\nseed = 2\n[domain]\nsolid_fraction = 0.55\n[particles]\ncount = 500\ndiameter = 1.0\ndensity = 1.0\n\
 [initial]\nplacement = \"fcc\"\ntemperature = 0.01\n[effects.contact]\nmodel = \"lsd\"\nstiffness = 1e5\nrestitution = 0.9\n\
@@ -33,16 +31,7 @@ fn contact_stress_equals_the_recomputation_from_the_recorded_contact_list() {
     let scene = d.join("cl.toml");
     std::fs::write(&scene, SCENE).unwrap();
     let run = format!("cl-{}", std::process::id());
-    let st = Command::new(sibling("grains"))
-        .arg("run")
-        .arg(&scene)
-        .args(["--run-id", &run, "--record"])
-        .arg(&d)
-        .env("CI", "true")
-        .stdout(std::process::Stdio::null())
-        .status()
-        .unwrap();
-    assert!(st.success(), "grains run: {st}");
+    run_recorded(&scene, &run, &[], &d);
     let msgs = read_mcap(&d.join(&run).join("run.mcap")).unwrap();
     let start = msgs
         .iter()

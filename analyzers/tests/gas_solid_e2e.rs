@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{column, sibling};
+use common::{column, run_recorded};
 
 use grains_stream::recorded::read_mcap;
 use grains_stream::schema::{fluid, particles};
@@ -33,16 +33,7 @@ fn run(eps: f64, analyze: &str, tag: &str) -> (PathBuf, PathBuf) {
     std::fs::write(&path, scene(eps)).unwrap();
     let id = format!("gs-{tag}-{}", std::process::id());
     let tables = d.join("tables");
-    let st = Command::new(sibling("grains"))
-        .arg("run")
-        .arg(&path)
-        .args(["--run-id", &id, "--forces", "--record"])
-        .arg(&d)
-        .env("CI", "true")
-        .stdout(std::process::Stdio::null())
-        .status()
-        .unwrap();
-    assert!(st.success(), "grains run: {st}");
+    run_recorded(&path, &id, &["--forces"], &d);
     let rec = d.join(&id);
     let o = Command::new(env!("CARGO_BIN_EXE_grains-analyze"))
         .args([analyze, "--r-max", "4", "--dr", "0.25", "--from"])

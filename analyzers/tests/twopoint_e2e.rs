@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{column, sibling};
+use common::{column, run_recorded};
 
 use std::process::Command;
 
@@ -27,16 +27,7 @@ fn launched_twopoint_gets_forces_and_closes_its_budgets_offline() {
     let scene = d.join("tp.toml");
     std::fs::write(&scene, SCENE).unwrap();
     let run = format!("tp-{}", std::process::id());
-    let st = Command::new(sibling("grains"))
-        .arg("run")
-        .arg(&scene)
-        .args(["--run-id", &run, "--analyze", "twopoint", "--record"])
-        .arg(&d)
-        .env("CI", "true")
-        .stdout(std::process::Stdio::null())
-        .status()
-        .unwrap();
-    assert!(st.success(), "grains run: {st}");
+    run_recorded(&scene, &run, &["--analyze", "twopoint"], &d);
 
     let out = d.join("tables");
     let o = Command::new(env!("CARGO_BIN_EXE_grains-analyze"))

@@ -1,5 +1,8 @@
-//! Helpers the end-to-end tests share: the sibling binaries of `grains-analyze` and one numeric
-//! column of an Arrow IPC table written by `grains-analyze --out`.
+// Each test crate uses a subset of the helpers.
+#![allow(dead_code)]
+
+//! Helpers the end-to-end tests share: the sibling binaries of `grains-analyze`, a recorded
+//! `grains run`, and one numeric column of an Arrow IPC table written by `grains-analyze --out`.
 
 use arrow::array::{Float64Array, UInt64Array, UInt8Array};
 use arrow::ipc::reader::FileReader;
@@ -27,4 +30,21 @@ pub fn column(file: &Path, name: &str) -> Vec<f64> {
         }
     }
     out
+}
+
+/// `grains run SCENE --run-id RUN ARGS... --record DIR` with `CI=true`; panics unless it succeeds.
+/// The recording is `DIR/RUN/run.mcap`.
+pub fn run_recorded(scene: &Path, run: &str, args: &[&str], dir: &Path) {
+    let st = std::process::Command::new(sibling("grains"))
+        .arg("run")
+        .arg(scene)
+        .args(["--run-id", run])
+        .args(args)
+        .arg("--record")
+        .arg(dir)
+        .env("CI", "true")
+        .stdout(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert!(st.success(), "grains run: {st}");
 }
