@@ -29,6 +29,8 @@ pub struct VerletList {
     pos_at_build: Vec<Vec3>,
     /// Lees-Edwards image offset at the build [m] (0 without shear).
     offset_at_build: f64,
+    /// Largest listed centre distance at the build, 2 r_max + reach + skin [m].
+    range_at_build: f64,
     /// Number of builds so far.
     pub builds: u64,
 }
@@ -65,28 +67,56 @@ impl VerletList {
             + self.pos_at_build.capacity() * size_of::<Vec3>()
     }
 
-    /// True when some particle moved more than skin/2 since the last build (or never built).
+    /// True when some pair may have closed by the skin since the last build (or never built):
+    /// some particle moved more than skin/2.
     ///
-    /// In a sheared box the images across the sliding boundary also moved by Δs, so a pair
-    /// across it may have closed by 2 max|Δx| + |Δs|: the limit on |Δx| is (skin − |Δs|)/2.
+    /// In a sheared box the test is on peculiar displacements, because the streaming carries
+    /// every particle (up to γ̇ L_y/2) without bringing neighbours closer. With Δt since the
+    /// build, d_k = Δx_k − γ̇ Δt (y⁰_k − L_y/2) x̂ (Δx_k the continuous displacement: the
+    /// nearest Lees-Edwards image at the current offset, which is how a crossing particle's
+    /// wrapped position relates to its path) and the pair's y separation at the build Δy⁰, a
+    /// pair's separation changed from r⁰ to exactly r⁰ + γ̇ Δt Δy⁰ x̂ + d_j − d_i (the same for
+    /// the images across the sliding boundary). With s = |γ̇ Δt|, |r⁰ + s Δy⁰ x̂| ≥ |r⁰|
+    /// √(1 − s + s²/2) (the worst case is r⁰ at 45° in the x-y plane), so an unlisted pair
+    /// (|r⁰| ≥ R = 2 r_max + reach + skin) stays out of range while 2 max|d| < skin −
+    /// R (1 − √(1 − s + s²/2)) (≈ skin − s R/2). γ̇ Δt is read off the offset: Δs / L_y.
     pub fn needs_rebuild(&self, pos: &[Vec3], domain: &PeriodicBox) -> bool {
         if self.pos_at_build.len() != pos.len() || self.builds == 0 {
             return true;
         }
-        let mut half = 0.5 * self.skin;
-        if domain.is_sheared() {
-            let lx = domain.lengths().x;
-            let ds = (domain.offset() - self.offset_at_build).rem_euclid(lx);
-            half -= 0.5 * ds.min(lx - ds);
-            if half <= 0.0 {
-                return true;
-            }
+        if !domain.is_sheared() {
+            let lim = 0.25 * self.skin * self.skin;
+            return pos
+                .par_iter()
+                .zip(self.pos_at_build.par_iter())
+                .with_min_len(4096)
+                .any(|(x, x0)| domain.min_image(x - x0).norm_squared() > lim);
+        }
+        let l = domain.lengths();
+        let ds = (domain.offset() - self.offset_at_build).rem_euclid(l.x);
+        // The offset wraps at L_x; unwrapped, Δs = γ̇ L_y Δt with the sign of γ̇. A list older
+        // than a quarter period of the offset is rebuilt so that Δs stays unambiguous.
+        let ds = if ds > 0.5 * l.x { ds - l.x } else { ds };
+        if ds.abs() > 0.25 * l.x {
+            return true;
+        }
+        let strain = ds / l.y;
+        let s = strain.abs();
+        let closing = self.range_at_build * (1.0 - (1.0 - s + 0.5 * s * s).sqrt());
+        let half = 0.5 * (self.skin - closing);
+        if half <= 0.0 {
+            return true;
         }
         let lim = half * half;
+        let mid = 0.5 * l.y;
         pos.par_iter()
             .zip(self.pos_at_build.par_iter())
             .with_min_len(4096)
-            .any(|(x, x0)| domain.min_image(x - x0).norm_squared() > lim)
+            .any(|(x, x0)| {
+                let mut d = domain.min_image(x - x0);
+                d.x -= strain * (x0.y - mid);
+                d.norm_squared() > lim
+            })
     }
 
     /// Rebuilds the list. Returns, for each new pair, the index of the same pair in the old list
@@ -169,6 +199,7 @@ impl VerletList {
         self.pos_at_build.clear();
         self.pos_at_build.extend_from_slice(pos);
         self.offset_at_build = domain.offset();
+        self.range_at_build = 2.0 * r_max + range;
         self.builds += 1;
         map
     }
@@ -250,6 +281,88 @@ mod tests {
                     domain.offset()
                 );
             }
+        }
+    }
+
+    /// The sheared rebuild test on peculiar displacements: particles stream with u_x = γ̇ (y −
+    /// L/2) plus random peculiar velocities, crossing the sliding boundary; whenever the list
+    /// says it needs no rebuild, every pair within the interaction range (brute force at the
+    /// current offset) must be listed. Both shear signs; the test also counts how much rarer
+    /// rebuilds are than the lab-frame test would make them.
+    #[test]
+    fn sheared_list_without_rebuild_holds_every_pair_in_range() {
+        let mut seed = 4242u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        // Long in x, so that the list's quarter-period limit on the offset (L_x/4) does not
+        // cut the interval the shear term sets.
+        let (l, n, reach, skin) = (Vec3::new(16.0, 8.0, 8.0), 700usize, 0.1, 0.2);
+        // Peculiar motion (both shear signs), and pure streaming, where pairs close only by
+        // the shear of the affine motion (γ̇ Δy⁰ per unit time).
+        for (rate, pec) in [(3.0, 1.0), (-3.0, 1.0), (3.0, 0.0)] {
+            let mut domain = PeriodicBox::sheared(l, rate).unwrap();
+            let mut pos: Vec<Vec3> = (0..n)
+                .map(|_| {
+                    Vec3::new(
+                        (rnd() + 0.5) * l.x,
+                        (rnd() + 0.5) * l.y,
+                        (rnd() + 0.5) * l.z,
+                    )
+                })
+                .collect();
+            let radius: Vec<f64> = (0..n).map(|_| 0.3 + 0.2 * (rnd() + 0.5)).collect();
+            let mut vel: Vec<Vec3> = pos
+                .iter()
+                .map(|x| {
+                    Vec3::new(rnd(), rnd(), rnd()) * pec
+                        + Vec3::new(domain.streaming(x.y), 0.0, 0.0)
+                })
+                .collect();
+            let mut vl = VerletList::new(reach, skin);
+            let dt = 1e-3;
+            let (mut rebuilds, mut lab) = (0, 0);
+            let mut lab_start = pos.clone();
+            for step in 1..=1500 {
+                let t = step as f64 * dt;
+                domain.set_time(t);
+                for (x, v) in pos.iter_mut().zip(vel.iter_mut()) {
+                    *x += *v * dt;
+                    domain.wrap_moving(x, v);
+                    // A new peculiar v_y now and then (|v'| ≤ √3/2, a sixth of γ̇ L/2).
+                    if rnd() > 0.45 {
+                        v.y = pec * rnd();
+                    }
+                }
+                let moved = pos
+                    .iter()
+                    .zip(&lab_start)
+                    .any(|(x, x0)| domain.min_image(x - x0).norm() > 0.5 * skin);
+                if moved {
+                    lab += 1;
+                    lab_start.clone_from(&pos);
+                }
+                if vl.needs_rebuild(&pos, &domain) {
+                    vl.build(&pos, &radius, &domain);
+                    rebuilds += 1;
+                    continue;
+                }
+                let listed: std::collections::HashSet<(u32, u32)> =
+                    vl.pi.iter().copied().zip(vl.pj.iter().copied()).collect();
+                for (i, j) in brute(&pos, &radius, &domain, reach) {
+                    assert!(
+                        listed.contains(&(i, j)),
+                        "rate {rate}, step {step}: pair ({i}, {j}) in range but not listed"
+                    );
+                }
+            }
+            println!(
+                "rate {rate}, peculiar {pec}: {rebuilds} rebuilds in 1500 steps, lab-frame test {lab}"
+            );
+            assert!(rebuilds * 3 < lab, "{rebuilds} vs {lab}");
         }
     }
 }
