@@ -84,15 +84,32 @@ pub enum Peer {
     None,
 }
 
+/// Benchmark scenes of `grains bench`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BenchScene {
+    /// Frictionless dilute gas, φ = 0.0827, simple-cubic start (integration-dominated).
+    Dilute,
+    /// Dense frictional simple shear, φ = 0.55, µ_f = 0.5, γ̇ = 1 (contact-dominated).
+    Shear,
+}
+
 /// `grains bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     /// Peer to run beside grains (installed with `apt-get install lammps liggghts`).
     #[arg(long, default_value = "both")]
     pub peer: Peer,
-    /// Spheres per box side (N = n³; 27 gives the 19,683-sphere dilute gas, 47 gives 103,823).
+    /// Scene to time.
+    #[arg(long, default_value = "dilute")]
+    pub scene: BenchScene,
+    /// Spheres per box side, N = n³ (dilute: 27 gives the 19,683-sphere gas, 47 gives 103,823;
+    /// shear: 15 gives 3,375, 27 gives 19,683).
     #[arg(long, default_value_t = 27)]
     pub n_side: usize,
+    /// Shear only: strain grains shears the fcc start for, untimed, before every code starts
+    /// from its end state (2.25 leaves the images offset by L/4, a tilted start for the peers).
+    #[arg(long, default_value_t = 2.25)]
+    pub warmup_strain: f64,
     /// Steps to time.
     #[arg(long, default_value_t = 2000)]
     pub steps: u64,

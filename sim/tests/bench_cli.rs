@@ -1,5 +1,6 @@
-//! `grains bench` on a small lattice: grains alone always; beside LAMMPS when `lmp` is installed
-//! (then the physics check must pass and a `ratio:` line must be printed).
+//! `grains bench` on small boxes, the dilute gas and the dense frictional shear: grains alone
+//! always; beside LAMMPS when `lmp` is installed (then the physics check must pass and a
+//! `ratio:` line must be printed).
 
 use std::process::Command;
 
@@ -40,5 +41,49 @@ fn bench_runs_and_compares_with_lammps_when_installed() {
         assert!(out.contains("Loop time of"));
     } else {
         println!("lmp is not installed: grains measured alone");
+    }
+}
+
+#[test]
+fn shear_bench_warms_up_and_compares_with_lammps_when_installed() {
+    let dir = std::env::temp_dir().join(format!("grains-bench-shear-{}", std::process::id()));
+    let have_lmp = Command::new("lmp").arg("-h").output().is_ok();
+    let peer = if have_lmp { "lammps" } else { "none" };
+    let o = Command::new(env!("CARGO_BIN_EXE_grains"))
+        .args([
+            "bench",
+            "--scene",
+            "shear",
+            "--peer",
+            peer,
+            "--n-side",
+            "9",
+            "--steps",
+            "1000",
+            "--warmup-strain",
+            "0.5",
+            "--threads-list",
+            "1",
+            "--work-dir",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    println!("{out}");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("warm-up: 5000 steps (strain 0.50)"));
+    // The warmed state is a sheared flow: its peculiar temperature is set by the shear.
+    let t_rel: f64 = out
+        .lines()
+        .find_map(|l| l.split(" = ").nth(1))
+        .and_then(|l| l.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .expect("warm-up temperature");
+    assert!(t_rel > 1e-3 && t_rel < 10.0, "T/(gamma_dot d)^2 = {t_rel}");
+    assert!(out.contains("window mean T") && out.contains("physics agrees"));
+    if have_lmp {
+        assert!(out.contains("ratio: "));
+        assert!(out.contains("lammps gran/hooke (history), 1 MPI rank(s)"));
     }
 }

@@ -1,57 +1,202 @@
 //! `grains bench`: grains beside LAMMPS and LIGGGHTS on the same initial state, in one command.
-//! The scene is the peers' standard dilute granular gas: frictionless LSD, d = 1, m = 1,
-//! k_n = 1e5, γ_n = 88 (LAMMPS: damping force m_eff γ_n v_n), Δt = 1e-4 (t_c/70), skin 0.2 d,
-//! simple-cubic start at spacing 1.85 d (φ = 0.0827), T0 = 1. grains runs with the LAMMPS
-//! half-step dashpot velocity so both integrate the same scheme. For every thread/rank count it
-//! prints particle-steps per second, the peers' own timing tables, a line `ratio: X` (grains over
-//! the better peer at the largest count) and checks that T at the end agrees within its
-//! statistical error, so speed is compared at equal physics.
+//!
+//! Scenes (`--scene`), both LSD with d = 1, m = 1, k_n = 1e5, γ_n = 88 (LAMMPS: damping force
+//! m_eff γ_n v_n), Δt = 1e-4 (t_c/70), skin 0.2 d, with grains on the LAMMPS half-step dashpot
+//! velocity so every code integrates the same scheme:
+//! - `dilute`: the peers' standard granular gas, frictionless, simple-cubic start at spacing
+//!   1.85 d (φ = 0.0827), T0 = 1; integration-dominated (0.3 neighbours per sphere).
+//! - `shear`: dense frictional simple shear, φ = 0.55, µ_f = 0.5, k_t = 2/7 k_n, γ̇ = 1 (γ̇ t_c =
+//!   0.007, k/(ρ d³ γ̇²) = 5.2e4), contact-dominated. grains shears an fcc start for `--warmup-strain` (untimed); every
+//!   code then starts from that state with empty contact histories, the peers in a box tilted
+//!   by grains' image offset (`fix deform xy erate remap v`).
+//!
+//! For every thread/rank count it prints particle-steps per second, the peers' own timing
+//! tables and a line `ratio: X` (grains over the better peer at the largest count), and checks
+//! that the physics agrees within statistical error (dilute: the temperature decay over the
+//! window; shear: the window mean of the peculiar temperature), so speed is compared at equal
+//! physics.
 
-use crate::cli::{BenchArgs, Peer};
-use crate::peers::{lammps, liggghts, PeerResult, PeerScene};
+use crate::cli::{BenchArgs, BenchScene, Peer};
+use crate::cmd::sweep::block_mean;
+use crate::peers::{lammps, liggghts, PeerResult, PeerScene, PeerShear};
 use anyhow::Context;
 use grains_core::scene::Scene;
+use grains_core::step::World;
 use std::process::ExitCode;
 use std::time::Instant;
 
-fn scene_text(n_side: usize, s: &PeerScene) -> String {
+/// A benchmark scene: grains' scene text and what the peers must reproduce.
+struct Case {
+    text: String,
+    peer: PeerScene,
+    /// Untimed grains steps whose end state every code starts from.
+    warmup: u64,
+}
+
+const K_N: f64 = 1e5;
+const GAMMA_N: f64 = 88.0;
+const DT: f64 = 1e-4;
+const SKIN: f64 = 0.2;
+
+fn common_keys(steps: u64) -> String {
     format!(
-        "name = \"bench-dilute\"\nkind = \"cooling\"\nseed = 11\n[domain]\nbox = [{l:?}, {l:?}, {l:?}]\n\
-         [particles]\ncount = {n}\ndiameter = 1.0\nmass = 1.0\n\
-         [initial]\nplacement = \"lattice\"\ntemperature = 1.0\n\
-         [effects.contact]\nmodel = \"lsd\"\nstiffness = {k:?}\ndamping = {b:?}\n\
-         [time]\ndt = {dt:?}\nsteps = {steps}\nskin = {skin:?}\ndashpot_velocity = \"half_step\"\n",
-        l = s.box_l,
-        n = n_side * n_side * n_side,
-        k = s.k_n,
+        "[effects.contact]\nmodel = \"lsd\"\nstiffness = {K_N:?}\ndamping = {b:?}\n\
+         [time]\ndt = {DT:?}\nsteps = {steps}\nskin = {SKIN:?}\ndashpot_velocity = \"half_step\"\n",
         // LAMMPS' γ_n multiplies the reduced mass (m/2 for equal spheres); grains' damping is b_n.
-        b = 0.5 * s.gamma_n,
-        dt = s.dt,
-        steps = s.steps,
-        skin = s.skin,
+        b = 0.5 * GAMMA_N,
     )
+}
+
+fn dilute(a: &BenchArgs) -> Case {
+    let box_l = a.n_side as f64 * 1.85;
+    let text = format!(
+        "name = \"bench-dilute\"\nkind = \"cooling\"\nseed = 11\n[domain]\nbox = [{box_l:?}, {box_l:?}, {box_l:?}]\n\
+         [particles]\ncount = {n}\ndiameter = 1.0\nmass = 1.0\n\
+         [initial]\nplacement = \"lattice\"\ntemperature = 1.0\n{c}",
+        n = a.n_side.pow(3),
+        c = common_keys(a.steps),
+    );
+    Case {
+        text,
+        peer: PeerScene {
+            box_l,
+            k_n: K_N,
+            gamma_n: GAMMA_N,
+            dt: DT,
+            skin: SKIN,
+            steps: a.steps,
+            sample_every: a.steps.max(1),
+            shear: None,
+        },
+        warmup: 0,
+    }
+}
+
+const SHEAR_RATE: f64 = 1.0;
+const SHEAR_PHI: f64 = 0.55;
+const SHEAR_MU: f64 = 0.5;
+
+fn shear(a: &BenchArgs) -> Case {
+    let n = a.n_side.pow(3);
+    let box_l = (n as f64 * std::f64::consts::PI / 6.0 / SHEAR_PHI).cbrt();
+    let text = format!(
+        "name = \"bench-shear\"\nkind = \"shear\"\nseed = 11\n[domain]\nsolid_fraction = {SHEAR_PHI:?}\n\
+         [particles]\ncount = {n}\ndiameter = 1.0\nmass = 1.0\n\
+         [initial]\nplacement = \"fcc\"\ntemperature = {t0:?}\n\
+         [effects.friction]\nmodel = \"tangential_spring\"\nmu = {SHEAR_MU:?}\n\
+         [shear]\nrate = {SHEAR_RATE:?}\n[output]\nstress = false\n{c}",
+        // Hot, 25 (γ̇ d)², so that collisions melt the lattice before the shear locks its planes
+        // (a start at (γ̇ d)² deforms the lattice affinely to 10 % overlaps by strain 0.25 at
+        // N = 2e4); the flow cools to its steady ≈ 0.35 (γ̇ d)² within the warm-up.
+        t0 = 25.0 * SHEAR_RATE * SHEAR_RATE,
+        c = common_keys(a.steps),
+    );
+    Case {
+        text,
+        peer: PeerScene {
+            box_l,
+            k_n: K_N,
+            gamma_n: GAMMA_N,
+            dt: DT,
+            skin: SKIN,
+            steps: a.steps,
+            sample_every: (a.steps / 100).max(1),
+            shear: Some(PeerShear {
+                rate: SHEAR_RATE,
+                tilt: 0.0,
+                boost: 0.5 * SHEAR_RATE * box_l,
+                mu: SHEAR_MU,
+                k_t: 2.0 / 7.0 * K_N,
+            }),
+        },
+        warmup: (a.warmup_strain / (SHEAR_RATE * DT)).round() as u64,
+    }
+}
+
+fn build(text: &str) -> anyhow::Result<grains_core::scene::Built> {
+    Scene::parse("bench.toml", text)
+        .map_err(|e| anyhow::anyhow!("{e}"))?
+        .build()
+        .map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// Temperature per mass, Σ m |v' − ⟨v'⟩|² / (3 M), with v' the peculiar velocity when sheared.
+fn temperature(w: &World) -> f64 {
+    if !w.domain.is_sheared() {
+        return w.particles.temperature();
+    }
+    let mut d = w.domain;
+    d.set_time(w.time);
+    let p = &w.particles;
+    let m: f64 = p.mass.iter().sum();
+    let vp: Vec<_> = p
+        .pos
+        .iter()
+        .zip(&p.vel)
+        .map(|(x, v)| d.peculiar(x, v))
+        .collect();
+    let mean = vp
+        .iter()
+        .zip(&p.mass)
+        .map(|(v, m)| v * *m)
+        .sum::<grains_core::Vec3>()
+        / m;
+    vp.iter()
+        .zip(&p.mass)
+        .map(|(v, mi)| mi * (v - mean).norm_squared())
+        .sum::<f64>()
+        / (3.0 * m)
+}
+
+/// One code's timed run.
+struct Row {
+    label: String,
+    cores: usize,
+    secs: f64,
+    /// Temperature samples from the start, every `sample_every` steps.
+    t: Vec<f64>,
 }
 
 /// Runs the benchmark.
 pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
-    let s = PeerScene {
-        box_l: a.n_side as f64 * 1.85,
-        k_n: 1e5,
-        gamma_n: 88.0,
-        dt: 1e-4,
-        skin: 0.2,
-        steps: a.steps,
+    let mut case = match a.scene {
+        BenchScene::Dilute => dilute(&a),
+        BenchScene::Shear => shear(&a),
     };
-    let text = scene_text(a.n_side, &s);
-    let built = Scene::parse("bench-dilute.toml", &text)
-        .map_err(|e| anyhow::anyhow!("{e}"))?
-        .build()
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let n = built.world.particles.len();
-    let state = built.world.particles.clone();
-    let t0 = state.temperature();
+    let s0 = case.peer;
+    let mut built = build(&case.text)?;
+    if case.warmup > 0 {
+        let w = Instant::now();
+        built.stepper.ensure_primed(&built.world);
+        for _ in 0..case.warmup {
+            built.stepper.step(&mut built.world, &mut ())?;
+        }
+        println!(
+            "warm-up: {} steps (strain {:.2}) in {:.1} s, peculiar T {:.4} = {:.4} (gamma_dot d)^2",
+            case.warmup,
+            SHEAR_RATE * DT * case.warmup as f64,
+            w.elapsed().as_secs_f64(),
+            temperature(&built.world),
+            temperature(&built.world) / (SHEAR_RATE * SHEAR_RATE)
+        );
+    }
+    let start = built.world.clone();
+    if let Some(sh) = case.peer.shear.as_mut() {
+        let mut d = start.domain;
+        d.set_time(start.time);
+        let l = d.lengths().x;
+        sh.tilt = if d.offset() >= 0.5 * l {
+            d.offset() - l
+        } else {
+            d.offset()
+        };
+    }
+    let s = case.peer;
+    let n = start.particles.len();
+    let t0 = temperature(&start);
     println!(
-        "scene: {n} spheres, box {:.3} d, phi {:.4}, LSD k_n {} gamma_n {} (eps {:.4}), dt {} (t_c/{:.0}), skin {} d, {} steps",
+        "scene {}: {n} spheres, box {:.3} d, phi {:.4}, LSD k_n {} gamma_n {} (eps {:.4}), dt {} (t_c/{:.0}), skin {} d, {} steps{}",
+        built.name,
         s.box_l,
         n as f64 * std::f64::consts::PI / 6.0 / s.box_l.powi(3),
         s.k_n,
@@ -60,27 +205,36 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
         s.dt,
         built.table.get("steps_per_contact").unwrap_or(f64::NAN),
         s.skin,
-        s.steps
+        s.steps,
+        s.shear.map_or(String::new(), |sh| format!(
+            ", shear rate {} (strain {:.2}), mu_f {}, k_t {:.4e}, start tilt {:.4}",
+            sh.rate,
+            sh.rate * s.dt * s.steps as f64,
+            sh.mu,
+            sh.k_t,
+            sh.tilt
+        ))
     );
-    let mut rows: Vec<(String, usize, f64, f64)> = Vec::new();
+    let mut rows: Vec<Row> = Vec::new();
     for &threads in &a.threads_list {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .context("building the thread pool")?;
-        let mut b = Scene::parse("bench-dilute.toml", &text)
-            .map_err(|e| anyhow::anyhow!("{e}"))?
-            .build()
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        let mut b = build(&case.text)?;
+        b.world = start.clone();
+        let mut t = vec![temperature(&b.world)];
         let secs = pool.install(|| -> anyhow::Result<f64> {
             b.stepper.ensure_primed(&b.world);
             let w = Instant::now();
-            for _ in 0..s.steps {
+            for k in 1..=s.steps {
                 b.stepper.step(&mut b.world, &mut ())?;
+                if k % s.sample_every == 0 {
+                    t.push(temperature(&b.world));
+                }
             }
             Ok(w.elapsed().as_secs_f64())
         })?;
-        let t = b.world.particles.temperature();
         let tm = b.stepper.timers();
         let share =
             |d: std::time::Duration| 100.0 * d.as_secs_f64() / tm.total().as_secs_f64().max(1e-12);
@@ -104,80 +258,83 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
                 sb as f64 / n as f64
             );
         }
-        rows.push((format!("grains, {threads} thread(s)"), threads, secs, t));
+        rows.push(Row {
+            label: format!("grains, {threads} thread(s)"),
+            cores: threads,
+            secs,
+            t,
+        });
     }
+    let grains_rows = rows.len();
     let dir = a.work_dir.clone();
-    let mut peers: Vec<(PeerResult, usize)> = Vec::new();
     let want = |p: Peer| a.peer == p || a.peer == Peer::Both;
-    for &ranks in &a.threads_list {
-        if want(Peer::Lammps) {
-            let r = lammps::CODE.run(&dir.join(format!("lammps-{ranks}")), &s, &state, ranks)?;
-            peers.push((r, ranks));
-        }
-        if want(Peer::Liggghts) {
-            let r =
-                liggghts::CODE.run(&dir.join(format!("liggghts-{ranks}")), &s, &state, ranks)?;
-            peers.push((r, ranks));
-        }
+    // Debian's LIGGGHTS 3.8.0 loses atoms in a tilted `fix deform` box (3,375 → 3,356 within
+    // 300 steps of this scene) and then stalls, so the sheared scene runs beside LAMMPS only.
+    const LIGGGHTS_SHEAR: &str = "LIGGGHTS 3.8.0 (Debian) loses atoms in the tilted fix-deform box that the sheared scene needs";
+    if s.shear.is_some() && a.peer == Peer::Liggghts {
+        anyhow::bail!("--peer liggghts with --scene shear: {LIGGGHTS_SHEAR}; use --peer lammps");
     }
-    for (r, ranks) in &peers {
-        println!(
-            "{}: {:.3} s, {:.3e} particle-steps/s\n{}",
-            r.label,
-            r.loop_seconds,
-            n as f64 * s.steps as f64 / r.loop_seconds,
-            r.breakdown.trim_end()
-        );
-        rows.push((
-            r.label.clone(),
-            *ranks,
-            r.loop_seconds,
-            r.t_end * (3 * n - 3) as f64 / (3 * n) as f64,
-        ));
+    if s.shear.is_some() && a.peer == Peer::Both {
+        println!("liggghts skipped: {LIGGGHTS_SHEAR}");
+    }
+    // Peers report T over 3N − 3 degrees of freedom; grains' temperature is per 3N.
+    let dof = (3 * n - 3) as f64 / (3 * n) as f64;
+    for &ranks in &a.threads_list {
+        for (peer, code) in [
+            (Peer::Lammps, &lammps::CODE),
+            (Peer::Liggghts, &liggghts::CODE),
+        ] {
+            if !want(peer) || (peer == Peer::Liggghts && s.shear.is_some()) {
+                continue;
+            }
+            let r: PeerResult = code.run(
+                &dir.join(format!("{}-{ranks}", code.exe)),
+                &s,
+                &start.particles,
+                ranks,
+            )?;
+            println!(
+                "{}: {:.3} s, {:.3e} particle-steps/s\n{}",
+                r.label,
+                r.loop_seconds,
+                n as f64 * s.steps as f64 / r.loop_seconds,
+                r.breakdown.trim_end()
+            );
+            rows.push(Row {
+                label: r.label,
+                cores: ranks,
+                secs: r.loop_seconds,
+                t: r.t.iter().map(|t| t * dof).collect(),
+            });
+        }
     }
     println!(
-        "\n{:<40} {:>6} {:>14} {:>10}",
+        "\n{:<48} {:>6} {:>14} {:>10}",
         "code", "cores", "p-steps/s", "T_end/T0"
     );
-    for (label, cores, secs, t) in &rows {
+    for r in &rows {
         println!(
-            "{label:<40} {cores:>6} {:>14.4e} {:>10.6}",
-            n as f64 * s.steps as f64 / secs,
-            t / t0
+            "{:<48} {:>6} {:>14.4e} {:>10.6}",
+            r.label,
+            r.cores,
+            n as f64 * s.steps as f64 / r.secs,
+            r.t.last().copied().unwrap_or(f64::NAN) / t0
         );
     }
-    // Equal physics: the temperature decay over the window, 1 − T_end/T0, of every code within
-    // 3 sigma of grains' (sigma = sqrt(2/(3N)) per T, doubled for a difference); the codes start
-    // from the same state, so they agree far closer when they integrate the same scheme.
-    let decay = |t: f64| 1.0 - t / t0;
-    let d_ref = decay(rows[0].3);
-    let sigma = 2.0 * (2.0 / (3.0 * n as f64)).sqrt();
-    let mut ok = true;
-    for (label, _, _, t) in &rows {
-        let d = decay(*t);
-        let agree = (d - d_ref).abs() <= 3.0 * sigma;
-        println!(
-            "{label:<40} decay 1 - T_end/T0 = {d:.6e} ({:+.2e} from grains){}",
-            d - d_ref,
-            if agree { "" } else { "  DIFFERS" }
-        );
-        ok &= agree;
-    }
-    println!(
-        "physics {}: every decay within 3 sigma = {:.2e} of grains'",
-        if ok { "agrees" } else { "differs" },
-        3.0 * sigma
-    );
+    let ok = if s.shear.is_none() {
+        decay_agrees(&rows, t0, n)
+    } else {
+        mean_agrees(&rows, s0.sample_every)
+    };
     let top = *a.threads_list.iter().max().unwrap_or(&1);
-    let g = rows
+    let g = rows[..grains_rows]
         .iter()
-        .filter(|r| r.0.starts_with("grains") && r.1 == top)
-        .map(|r| r.2)
-        .next();
-    let best_peer = peers
+        .find(|r| r.cores == top)
+        .map(|r| r.secs);
+    let best_peer = rows[grains_rows..]
         .iter()
-        .filter(|(_, k)| *k == top)
-        .map(|(r, _)| r.loop_seconds)
+        .filter(|r| r.cores == top)
+        .map(|r| r.secs)
         .fold(f64::INFINITY, f64::min);
     if let (Some(g), true) = (g, best_peer.is_finite()) {
         println!(
@@ -190,4 +347,57 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// Dilute gas: the temperature decay over the window, 1 − T_end/T0, of every code within 3 σ of
+/// grains' (σ = √(2/(3N)) per T, doubled for a difference); the codes start from the same state,
+/// so they agree far closer when they integrate the same scheme.
+fn decay_agrees(rows: &[Row], t0: f64, n: usize) -> bool {
+    let decay = |r: &Row| 1.0 - r.t.last().copied().unwrap_or(f64::NAN) / t0;
+    let d_ref = decay(&rows[0]);
+    let sigma = 2.0 * (2.0 / (3.0 * n as f64)).sqrt();
+    let mut ok = true;
+    for r in rows {
+        let d = decay(r);
+        let agree = (d - d_ref).abs() <= 3.0 * sigma;
+        println!(
+            "{:<48} decay 1 - T_end/T0 = {d:.6e} ({:+.2e} from grains){}",
+            r.label,
+            d - d_ref,
+            if agree { "" } else { "  DIFFERS" }
+        );
+        ok &= agree;
+    }
+    println!(
+        "physics {}: every decay within 3 sigma = {:.2e} of grains'",
+        if ok { "agrees" } else { "differs" },
+        3.0 * sigma
+    );
+    ok
+}
+
+/// Dense shear: the chaotic trajectories part within a strain of order 0.1, so the window mean
+/// of the peculiar temperature (samples after the start, 5-block standard error) of every code
+/// must lie within 3 combined standard errors of grains'.
+fn mean_agrees(rows: &[Row], every: u64) -> bool {
+    let (m_ref, se_ref) = block_mean(&rows[0].t, 1);
+    let mut ok = true;
+    for r in rows {
+        let (m, se) = block_mean(&r.t, 1);
+        let tol = 3.0 * (se * se + se_ref * se_ref).sqrt();
+        let agree = (m - m_ref).abs() <= tol;
+        println!(
+            "{:<48} window mean T {m:.5e} +- {se:.1e} ({} samples every {every} steps; {:+.2e} from grains, 3 sigma {tol:.1e}){}",
+            r.label,
+            r.t.len() - 1,
+            m - m_ref,
+            if agree { "" } else { "  DIFFERS" }
+        );
+        ok &= agree && m.is_finite();
+    }
+    println!(
+        "physics {}: every window mean within 3 combined standard errors of grains'",
+        if ok { "agrees" } else { "differs" }
+    );
+    ok
 }

@@ -88,7 +88,7 @@ pub fn with_value(file: &str, text: &str, key: &str, value: f64) -> anyhow::Resu
 }
 
 /// Mean and standard error (5 blocks) of `x` from index `from`.
-fn block_mean(x: &[f64], from: usize) -> (f64, f64) {
+pub(crate) fn block_mean(x: &[f64], from: usize) -> (f64, f64) {
     let v: Vec<f64> = x[from.min(x.len())..]
         .iter()
         .copied()

@@ -1,25 +1,39 @@
-//! LAMMPS (Debian `lammps`, binary `lmp`): `pair_style gran/hooke` with friction off (xmu = 0),
-//! `fix nve/sphere`, the same box, particles, k_n, γ_n, Δt and skin, from a data file holding
-//! grains' initial state.
+//! LAMMPS (Debian `lammps`, binary `lmp`), `fix nve/sphere`, the same box, particles, k_n, γ_n,
+//! Δt and skin, from a data file holding grains' initial state. At rest: `pair_style gran/hooke`
+//! with friction off (xmu = 0). Sheared: `gran/hooke/history` (k_t, γ_t = 0, µ_f) in a box that
+//! `fix deform xy erate γ̇ remap v` tilts from grains' image offset, temperature by `temp/deform`.
 
 use super::{PeerCode, PeerScene};
 
 /// The input script.
 pub fn input(s: &PeerScene) -> String {
+    let (pair, deform, temp) = match s.shear {
+        None => (
+            format!("gran/hooke {:?} NULL {:?} NULL 0.0 0", s.k_n, s.gamma_n),
+            String::new(),
+            "temp",
+        ),
+        Some(sh) => (
+            format!(
+                "gran/hooke/history {:?} {:?} {:?} 0.0 {:?} 1",
+                s.k_n, sh.k_t, s.gamma_n, sh.mu
+            ),
+            format!("fix 2 all deform 1 xy erate {:?} remap v\n", sh.rate),
+            "temp/deform",
+        ),
+    };
     format!(
-        "# grains bench: frictionless LSD, same state as grains\n\
+        "# grains bench: LSD, same state as grains\n\
          units lj\natom_style sphere\nboundary p p p\ncomm_modify vel yes\n\
          read_data grains.data\n\
-         pair_style gran/hooke {kn:?} NULL {gn:?} NULL 0.0 0\npair_coeff * *\n\
+         pair_style {pair}\npair_coeff * *\n\
          neighbor {skin:?} bin\nneigh_modify delay 0 every 1 check yes\n\
-         fix 1 all nve/sphere\ntimestep {dt:?}\n\
-         compute t all temp\nthermo_style custom step c_t\nthermo {every}\nthermo_modify norm no\n\
+         fix 1 all nve/sphere\n{deform}timestep {dt:?}\n\
+         compute t all {temp}\nthermo_style custom step c_t\nthermo {every}\nthermo_modify norm no\n\
          run {steps}\n",
-        kn = s.k_n,
-        gn = s.gamma_n,
         skin = s.skin,
         dt = s.dt,
-        every = s.steps.max(1),
+        every = s.sample_every.max(1),
         steps = s.steps
     )
 }

@@ -10,7 +10,26 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
-/// The scene a peer must reproduce: frictionless LSD in a periodic cube.
+/// Simple shear through a deforming (triclinic) box, the peers' Lees-Edwards: `fix deform xy
+/// erate γ̇ remap v` with the tilt at grains' image offset, and a tangential spring with a
+/// Coulomb cap (LAMMPS `gran/hooke/history`, LIGGGHTS `tangential history`).
+#[derive(Debug, Clone, Copy)]
+pub struct PeerShear {
+    /// Shear rate γ̇ [1/s].
+    pub rate: f64,
+    /// Tilt xy at the start [m]: grains' image offset, wrapped into [−L/2, L/2).
+    pub tilt: f64,
+    /// Uniform x velocity added to grains' state [m/s]: grains streams u_x = γ̇ (y − L/2), the
+    /// peers' `temp/deform` subtracts γ̇ y, so +γ̇ L/2 makes the two peculiar velocities equal
+    /// (a Galilean boost, which the sliding images allow).
+    pub boost: f64,
+    /// Friction coefficient µ_f.
+    pub mu: f64,
+    /// Tangential stiffness k_t [N/m].
+    pub k_t: f64,
+}
+
+/// The scene a peer must reproduce: LSD in a periodic cube, frictionless or sheared.
 #[derive(Debug, Clone, Copy)]
 pub struct PeerScene {
     /// Cube side [m].
@@ -25,6 +44,10 @@ pub struct PeerScene {
     pub skin: f64,
     /// Steps to run.
     pub steps: u64,
+    /// Thermo output (the temperature samples) every this many steps.
+    pub sample_every: u64,
+    /// Shear (None: the cube at rest).
+    pub shear: Option<PeerShear>,
 }
 
 /// What a peer reported.
@@ -36,8 +59,9 @@ pub struct PeerResult {
     pub loop_seconds: f64,
     /// Its own timing breakdown, verbatim.
     pub breakdown: String,
-    /// Granular temperature at the end (per mass, 3N degrees of freedom).
-    pub t_end: f64,
+    /// Temperature samples of its thermo output from step 0 on, every
+    /// [`PeerScene::sample_every`] steps (its own degrees of freedom, 3N − 3).
+    pub t: Vec<f64>,
 }
 
 /// A peer code: its executable, log file, label and input script.
@@ -65,7 +89,7 @@ impl PeerCode {
         std::fs::create_dir_all(dir)?;
         std::fs::write(
             dir.join("grains.data"),
-            data_file(p, s.box_l, "grains bench state"),
+            data_file(p, s, "grains bench state"),
         )?;
         std::fs::write(dir.join("in.grains"), (self.input)(s))?;
         let (out, _) = run_peer(
@@ -74,33 +98,60 @@ impl PeerCode {
             &["-in", "in.grains", "-log", self.log],
             ranks,
         )?;
-        let (loop_seconds, breakdown, t_end) = parse_log(&out)?;
+        let (loop_seconds, breakdown, t) = parse_log(&out)?;
         Ok(PeerResult {
-            label: format!("{}, {ranks} MPI rank(s)", self.label),
+            label: format!(
+                "{}{}, {ranks} MPI rank(s)",
+                self.label,
+                if s.shear.is_some() { " (history)" } else { "" }
+            ),
             loop_seconds,
             breakdown,
-            t_end,
+            t,
         })
     }
 }
 
 /// A LAMMPS-style data file (atom_style sphere / granular: id type diameter density x y z, then
-/// velocities) holding exactly `p`.
-pub fn data_file(p: &Particles, box_l: f64, title: &str) -> String {
+/// velocities and angular velocities) holding exactly `p`; sheared, the box is tilted by the
+/// image offset and the velocities carry the boost of [`PeerShear`].
+pub fn data_file(p: &Particles, scene: &PeerScene, title: &str) -> String {
+    let box_l = scene.box_l;
     let mut s = format!(
-        "{title}\n\n{} atoms\n1 atom types\n\n0 {box_l:?} xlo xhi\n0 {box_l:?} ylo yhi\n0 {box_l:?} zlo zhi\n\nAtoms\n\n",
+        "{title}\n\n{} atoms\n1 atom types\n\n0 {box_l:?} xlo xhi\n0 {box_l:?} ylo yhi\n0 {box_l:?} zlo zhi\n",
         p.len()
     );
+    if let Some(sh) = scene.shear {
+        let _ = writeln!(s, "{:?} 0.0 0.0 xy xz yz", sh.tilt);
+    }
+    s.push_str("\nAtoms\n\n");
+    let boost = scene.shear.map_or(0.0, |sh| sh.boost);
     for k in 0..p.len() {
         let d = 2.0 * p.radius[k];
         let rho = p.mass[k] / (std::f64::consts::PI / 6.0 * d * d * d);
-        let x = p.pos[k];
+        let mut x = p.pos[k];
+        if let Some(sh) = scene.shear {
+            // Inside the tilted cell: at height y its x range starts at tilt y / L (LIGGGHTS'
+            // read_data does not remap atoms outside it).
+            let lo = sh.tilt * x.y / box_l;
+            x.x = lo + (x.x - lo).rem_euclid(box_l);
+        }
         let _ = writeln!(s, "{} 1 {d:?} {rho:?} {:?} {:?} {:?}", k + 1, x.x, x.y, x.z);
     }
     s.push_str("\nVelocities\n\n");
     for k in 0..p.len() {
-        let v = p.vel[k];
-        let _ = writeln!(s, "{} {:?} {:?} {:?} 0 0 0", k + 1, v.x, v.y, v.z);
+        let (v, w) = (p.vel[k], p.omega[k]);
+        let _ = writeln!(
+            s,
+            "{} {:?} {:?} {:?} {:?} {:?} {:?}",
+            k + 1,
+            v.x + boost,
+            v.y,
+            v.z,
+            w.x,
+            w.y,
+            w.z
+        );
     }
     s
 }
@@ -150,8 +201,8 @@ pub fn run_peer(
 }
 
 /// The "Loop time of X on P procs for S steps" line and the timing table after it, as LAMMPS
-/// and LIGGGHTS print them; also the last thermo temperature (`c_t` column).
-pub fn parse_log(out: &str) -> anyhow::Result<(f64, String, f64)> {
+/// and LIGGGHTS print them; also the thermo temperatures (`c_t` column) in order.
+pub fn parse_log(out: &str) -> anyhow::Result<(f64, String, Vec<f64>)> {
     let line = out
         .lines()
         .find(|l| l.starts_with("Loop time of"))
@@ -181,18 +232,23 @@ pub fn parse_log(out: &str) -> anyhow::Result<(f64, String, f64)> {
             table.push('\n');
         }
     }
-    // Thermo rows before the loop line: "step temp ..." numbers; the last row's second column.
+    // Thermo rows between the last "Step ..." header and the loop line: the second column.
     let before = &out[..out.find("Loop time of").unwrap_or(out.len())];
-    let t_end = before
-        .lines()
-        .rev()
-        .find_map(|l| {
+    let lines: Vec<&str> = before.lines().collect();
+    let header = lines
+        .iter()
+        .rposition(|l| l.split_whitespace().next() == Some("Step"))
+        .map_or(0, |i| i + 1);
+    let t: Vec<f64> = lines[header..]
+        .iter()
+        .filter_map(|l| {
             let w: Vec<f64> = l
                 .split_whitespace()
                 .filter_map(|x| x.parse().ok())
                 .collect();
             (w.len() >= 2 && l.split_whitespace().count() == w.len()).then(|| w[1])
         })
-        .unwrap_or(f64::NAN);
-    Ok((secs, format!("{line}\n{table}"), t_end))
+        .collect();
+    anyhow::ensure!(!t.is_empty(), "no thermo rows in the peer's output");
+    Ok((secs, format!("{line}\n{table}"), t))
 }

@@ -230,6 +230,19 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     ) -> (PairGeom, f64, f64, Vec3, f64) {
         // Across a sliding boundary the image of j moves with the jump J (0 otherwise).
         let (r, jump) = domain.min_image_jump(p.pos[i] - p.pos[j]);
+        self.geom_at(p, i, j, r, jump)
+    }
+
+    /// [`Self::geom`] for the nearest-image separation `r` and its streaming jump.
+    #[inline(always)]
+    fn geom_at(
+        &self,
+        p: &Particles,
+        i: usize,
+        j: usize,
+        r: Vec3,
+        jump: f64,
+    ) -> (PairGeom, f64, f64, Vec3, f64) {
         let dist = r.norm();
         let n = r / dist;
         let l_ref = p.radius[i] + p.radius[j];
@@ -268,7 +281,30 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         h: &mut T::History,
         dt: f64,
     ) -> PairResult<T::Torque> {
-        let (g, lever_i, lever_j, sep, jump) = self.geom(p, domain, i, j);
+        // Listed pairs beyond the interaction range (most of them in a dilute gas, half in a
+        // dense one) exert nothing: decided on the squared distance, without the sqrt and the
+        // divisions of the geometry. The margin leaves every pair within rounding of the range
+        // to the exact test below, so the forces are bit for bit those of the full path.
+        let (sep, jump) = domain.min_image_jump(p.pos[i] - p.pos[j]);
+        let lim = (p.radius[i] + p.radius[j] + self.list.reach) * (1.0 + 1e-9);
+        if sep.norm_squared() > lim * lim {
+            if T::ACTIVE {
+                *h = T::History::default();
+            }
+            return PairResult {
+                f_contact: Vec3::zeros(),
+                f_cohesion: Vec3::zeros(),
+                f_friction: Vec3::zeros(),
+                torque: T::Torque::default(),
+                touching: false,
+                overlap: 0.0,
+                r: sep,
+                jump,
+                p_dashpot: 0.0,
+                p_tangential: 0.0,
+            };
+        }
+        let (g, lever_i, lever_j, sep, jump) = self.geom_at(p, i, j, sep, jump);
         let mut r = PairResult {
             f_contact: Vec3::zeros(),
             f_cohesion: Vec3::zeros(),
