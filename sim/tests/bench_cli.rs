@@ -4,28 +4,31 @@
 
 use std::process::Command;
 
-#[test]
-fn bench_runs_and_compares_with_lammps_when_installed() {
-    let dir = std::env::temp_dir().join(format!("grains-bench-{}", std::process::id()));
+/// `grains bench ARGS --peer lammps|none --work-dir DIR`; panics unless it succeeds. Returns
+/// its output and whether LAMMPS took part.
+fn bench(args: &[&str], tag: &str) -> (String, bool) {
+    let dir = std::env::temp_dir().join(format!("grains-bench-{tag}-{}", std::process::id()));
     let have_lmp = Command::new("lmp").arg("-h").output().is_ok();
     let peer = if have_lmp { "lammps" } else { "none" };
     let o = Command::new(env!("CARGO_BIN_EXE_grains"))
-        .args([
-            "bench",
-            "--peer",
-            peer,
-            "--n-side",
-            "12",
-            "--steps",
-            "200",
-            "--work-dir",
-        ])
+        .arg("bench")
+        .args(args)
+        .args(["--peer", peer, "--work-dir"])
         .arg(&dir)
         .output()
         .unwrap();
-    let out = String::from_utf8_lossy(&o.stdout);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
     println!("{out}");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    if !have_lmp {
+        println!("lmp is not installed: grains measured alone");
+    }
+    (out, have_lmp)
+}
+
+#[test]
+fn bench_runs_and_compares_with_lammps_when_installed() {
+    let (out, have_lmp) = bench(&["--n-side", "12", "--steps", "200"], "dilute");
     assert!(out.contains("grains, 1 thread(s)") && out.contains("grains, 2 thread(s)"));
     assert!(out.contains("physics agrees"));
     // Memory of the step state per particle, excluding published frames (target <= 300 B).
@@ -39,23 +42,15 @@ fn bench_runs_and_compares_with_lammps_when_installed() {
     if have_lmp {
         assert!(out.contains("ratio: "));
         assert!(out.contains("Loop time of"));
-    } else {
-        println!("lmp is not installed: grains measured alone");
     }
 }
 
 #[test]
 fn shear_bench_warms_up_and_compares_with_lammps_when_installed() {
-    let dir = std::env::temp_dir().join(format!("grains-bench-shear-{}", std::process::id()));
-    let have_lmp = Command::new("lmp").arg("-h").output().is_ok();
-    let peer = if have_lmp { "lammps" } else { "none" };
-    let o = Command::new(env!("CARGO_BIN_EXE_grains"))
-        .args([
-            "bench",
+    let (out, have_lmp) = bench(
+        &[
             "--scene",
             "shear",
-            "--peer",
-            peer,
             "--n-side",
             "9",
             "--steps",
@@ -64,14 +59,9 @@ fn shear_bench_warms_up_and_compares_with_lammps_when_installed() {
             "0.5",
             "--threads-list",
             "1",
-            "--work-dir",
-        ])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    let out = String::from_utf8_lossy(&o.stdout);
-    println!("{out}");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        ],
+        "shear",
+    );
     assert!(out.contains("warm-up: 5000 steps (strain 0.50)"));
     // The warmed state is a sheared flow: its peculiar temperature is set by the shear.
     let t_rel: f64 = out

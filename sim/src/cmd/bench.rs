@@ -47,6 +47,20 @@ fn common_keys(steps: u64) -> String {
     )
 }
 
+/// The peers' settings: the shared LSD constants with this box, window and shear.
+fn peer_scene(box_l: f64, steps: u64, sample_every: u64, shear: Option<PeerShear>) -> PeerScene {
+    PeerScene {
+        box_l,
+        k_n: K_N,
+        gamma_n: GAMMA_N,
+        dt: DT,
+        skin: SKIN,
+        steps,
+        sample_every,
+        shear,
+    }
+}
+
 fn dilute(a: &BenchArgs) -> Case {
     let box_l = a.n_side as f64 * 1.85;
     let text = format!(
@@ -58,16 +72,7 @@ fn dilute(a: &BenchArgs) -> Case {
     );
     Case {
         text,
-        peer: PeerScene {
-            box_l,
-            k_n: K_N,
-            gamma_n: GAMMA_N,
-            dt: DT,
-            skin: SKIN,
-            steps: a.steps,
-            sample_every: a.steps.max(1),
-            shear: None,
-        },
+        peer: peer_scene(box_l, a.steps, a.steps.max(1), None),
         warmup: 0,
     }
 }
@@ -93,22 +98,18 @@ fn shear(a: &BenchArgs) -> Case {
     );
     Case {
         text,
-        peer: PeerScene {
+        peer: peer_scene(
             box_l,
-            k_n: K_N,
-            gamma_n: GAMMA_N,
-            dt: DT,
-            skin: SKIN,
-            steps: a.steps,
-            sample_every: (a.steps / 100).max(1),
-            shear: Some(PeerShear {
+            a.steps,
+            (a.steps / 100).max(1),
+            Some(PeerShear {
                 rate: SHEAR_RATE,
                 tilt: 0.0,
                 boost: 0.5 * SHEAR_RATE * box_l,
                 mu: SHEAR_MU,
                 k_t: 2.0 / 7.0 * K_N,
             }),
-        },
+        ),
         warmup: (a.warmup_strain / (SHEAR_RATE * DT)).round() as u64,
     }
 }
