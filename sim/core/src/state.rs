@@ -39,6 +39,26 @@ pub fn equal_mass_temperature(vel: &[Vec3]) -> f64 {
     vel.iter().map(|v| (v - u).norm_squared()).sum::<f64>() / (3.0 * n)
 }
 
+/// Granular temperature T = Σ m |v − ū|² / (3 Σ m) [m²/s²] of velocities `vel` with masses
+/// `mass` (mass-weighted, about the mass-weighted mean ū).
+pub fn mass_weighted_temperature(vel: &[Vec3], mass: &[f64]) -> f64 {
+    let mtot: f64 = mass.iter().sum();
+    if mtot == 0.0 {
+        return 0.0;
+    }
+    let u = vel
+        .iter()
+        .zip(mass)
+        .fold(Vec3::zeros(), |acc, (v, m)| acc + v * *m)
+        / mtot;
+    let s: f64 = vel
+        .iter()
+        .zip(mass)
+        .map(|(v, m)| m * (v - u).norm_squared())
+        .sum();
+    s / (3.0 * mtot)
+}
+
 impl Particles {
     /// Heap memory held by the particle arrays [bytes].
     pub fn heap_bytes(&self) -> usize {
@@ -125,18 +145,7 @@ impl Particles {
 
     /// Granular temperature T = Σ m |v − ū|² / (3 Σ m) [m²/s²] (mass-weighted, peculiar).
     pub fn temperature(&self) -> f64 {
-        let mtot: f64 = self.mass.iter().sum();
-        if mtot == 0.0 {
-            return 0.0;
-        }
-        let u = self.momentum() / mtot;
-        let s: f64 = self
-            .vel
-            .iter()
-            .zip(&self.mass)
-            .map(|(v, m)| m * (v - u).norm_squared())
-            .sum();
-        s / (3.0 * mtot)
+        mass_weighted_temperature(&self.vel, &self.mass)
     }
 
     /// Reorders every column by `perm` (new index k holds old particle `perm[k]`).

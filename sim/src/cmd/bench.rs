@@ -21,6 +21,7 @@ use crate::cmd::sweep::block_mean;
 use crate::peers::{lammps, liggghts, PeerResult, PeerScene, PeerShear};
 use anyhow::Context;
 use grains_core::scene::Scene;
+use grains_core::state::mass_weighted_temperature;
 use grains_core::step::World;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -129,24 +130,13 @@ fn temperature(w: &World) -> f64 {
     let mut d = w.domain;
     d.set_time(w.time);
     let p = &w.particles;
-    let m: f64 = p.mass.iter().sum();
     let vp: Vec<_> = p
         .pos
         .iter()
         .zip(&p.vel)
         .map(|(x, v)| d.peculiar(x, v))
         .collect();
-    let mean = vp
-        .iter()
-        .zip(&p.mass)
-        .map(|(v, m)| v * *m)
-        .sum::<grains_core::Vec3>()
-        / m;
-    vp.iter()
-        .zip(&p.mass)
-        .map(|(v, mi)| mi * (v - mean).norm_squared())
-        .sum::<f64>()
-        / (3.0 * m)
+    mass_weighted_temperature(&vp, &p.mass)
 }
 
 /// One code's timed run.
@@ -164,7 +154,6 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
         BenchScene::Dilute => dilute(&a),
         BenchScene::Shear => shear(&a),
     };
-    let s0 = case.peer;
     let mut built = build(&case.text)?;
     if case.warmup > 0 {
         let w = Instant::now();
@@ -325,7 +314,7 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
     let ok = if s.shear.is_none() {
         decay_agrees(&rows, t0, n)
     } else {
-        mean_agrees(&rows, s0.sample_every)
+        mean_agrees(&rows, s.sample_every)
     };
     let top = *a.threads_list.iter().max().unwrap_or(&1);
     let g = rows[..grains_rows]

@@ -209,6 +209,16 @@ impl VerletList {
 mod tests {
     use super::*;
 
+    /// Uniform numbers in [0, 1) from a 64-bit LCG seeded with `seed`.
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     fn brute(pos: &[Vec3], radius: &[f64], domain: &PeriodicBox, range: f64) -> Vec<(u32, u32)> {
         let mut v = Vec::new();
         for i in 0..pos.len() {
@@ -224,13 +234,7 @@ mod tests {
 
     #[test]
     fn matches_brute_force_polydisperse_small_and_large_boxes() {
-        let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform(12345);
         for &(l, n) in &[(2.5, 30usize), (12.0, 400), (40.0, 300)] {
             let domain = PeriodicBox::cube(l).unwrap();
             let pos: Vec<Vec3> = (0..n)
@@ -254,13 +258,7 @@ mod tests {
 
     #[test]
     fn sheared_boxes_match_brute_force_at_any_offset() {
-        let mut seed = 777u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform(777);
         // Boxes from 2 to 13 cells wide; offsets spread over the whole period.
         for &(l, n) in &[(2.5, 30usize), (6.0, 200), (12.0, 600), (14.9, 900)] {
             for t in [0.0, 0.137, 0.5, 0.93, 7.71] {
@@ -291,13 +289,8 @@ mod tests {
     /// rebuilds are than the lab-frame test would make them.
     #[test]
     fn sheared_list_without_rebuild_holds_every_pair_in_range() {
-        let mut seed = 4242u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut u = uniform(4242);
+        let mut rnd = || u() - 0.5;
         // Long in x, so that the list's quarter-period limit on the offset (L_x/4) does not
         // cut the interval the shear term sets.
         let (l, n, reach, skin) = (Vec3::new(16.0, 8.0, 8.0), 700usize, 0.1, 0.2);

@@ -165,7 +165,24 @@ struct PairResult<Tq> {
     p_tangential: f64,
 }
 
-impl<Tq> PairResult<Tq> {
+impl<Tq: Default> PairResult<Tq> {
+    /// No force, no contact, at separation `r` with the streaming jump `jump`.
+    #[inline(always)]
+    fn apart(r: Vec3, jump: f64) -> Self {
+        Self {
+            f_contact: Vec3::zeros(),
+            f_cohesion: Vec3::zeros(),
+            f_friction: Vec3::zeros(),
+            torque: Tq::default(),
+            touching: false,
+            overlap: 0.0,
+            r,
+            jump,
+            p_dashpot: 0.0,
+            p_tangential: 0.0,
+        }
+    }
+
     fn diag(&self) -> PairDiag {
         PairDiag {
             r: self.r,
@@ -291,31 +308,13 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             if T::ACTIVE {
                 *h = T::History::default();
             }
-            return PairResult {
-                f_contact: Vec3::zeros(),
-                f_cohesion: Vec3::zeros(),
-                f_friction: Vec3::zeros(),
-                torque: T::Torque::default(),
-                touching: false,
-                overlap: 0.0,
-                r: sep,
-                jump,
-                p_dashpot: 0.0,
-                p_tangential: 0.0,
-            };
+            return PairResult::apart(sep, jump);
         }
         let (g, lever_i, lever_j, sep, jump) = self.geom_at(p, i, j, sep, jump);
         let mut r = PairResult {
-            f_contact: Vec3::zeros(),
-            f_cohesion: Vec3::zeros(),
-            f_friction: Vec3::zeros(),
-            torque: T::Torque::default(),
             touching: g.delta > 0.0,
             overlap: g.delta / g.l_ref,
-            r: sep,
-            jump,
-            p_dashpot: 0.0,
-            p_tangential: 0.0,
+            ..PairResult::apart(sep, jump)
         };
         if g.delta > 0.0 {
             let nf = self.normal.force(&g);
