@@ -84,31 +84,27 @@ impl VerletList {
         if self.pos_at_build.len() != pos.len() || self.builds == 0 {
             return true;
         }
-        if !domain.is_sheared() {
-            let lim = 0.25 * self.skin * self.skin;
-            return pos
-                .par_iter()
-                .zip(self.pos_at_build.par_iter())
-                .with_min_len(4096)
-                .any(|(x, x0)| domain.min_image(x - x0).norm_squared() > lim);
-        }
-        let l = domain.lengths();
-        let ds = (domain.offset() - self.offset_at_build).rem_euclid(l.x);
-        // The offset wraps at L_x; unwrapped, Δs = γ̇ L_y Δt with the sign of γ̇. A list older
-        // than a quarter period of the offset is rebuilt so that Δs stays unambiguous.
-        let ds = if ds > 0.5 * l.x { ds - l.x } else { ds };
-        if ds.abs() > 0.25 * l.x {
-            return true;
-        }
-        let strain = ds / l.y;
-        let s = strain.abs();
-        let closing = self.range_at_build * (1.0 - (1.0 - s + 0.5 * s * s).sqrt());
-        let half = 0.5 * (self.skin - closing);
-        if half <= 0.0 {
-            return true;
+        // Without shear the strain is 0 and the test is the plain skin/2 on |Δx|.
+        let mut strain = 0.0;
+        let mut half = 0.5 * self.skin;
+        if domain.is_sheared() {
+            let l = domain.lengths();
+            let ds = (domain.offset() - self.offset_at_build).rem_euclid(l.x);
+            // The offset wraps at L_x; unwrapped, Δs = γ̇ L_y Δt with the sign of γ̇. A list
+            // older than a quarter period of the offset is rebuilt so that Δs stays unambiguous.
+            let ds = if ds > 0.5 * l.x { ds - l.x } else { ds };
+            if ds.abs() > 0.25 * l.x {
+                return true;
+            }
+            strain = ds / l.y;
+            let s = strain.abs();
+            half -= 0.5 * self.range_at_build * (1.0 - (1.0 - s + 0.5 * s * s).sqrt());
+            if half <= 0.0 {
+                return true;
+            }
         }
         let lim = half * half;
-        let mid = 0.5 * l.y;
+        let mid = 0.5 * domain.lengths().y;
         pos.par_iter()
             .zip(self.pos_at_build.par_iter())
             .with_min_len(4096)
