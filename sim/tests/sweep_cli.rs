@@ -1,6 +1,7 @@
-//! `grains sweep`: each point runs on the bus with the stress and temperature analyzers, the
-//! swept key reaches the resolved parameters (Ha_γ̇ equals the ha0 of the point), and the table
-//! and figure are written; a key whose table the scene lacks is refused before anything runs.
+//! `grains sweep`: each point runs on the bus with the stress, temperature and clusters
+//! analyzers, the swept key reaches the resolved parameters (Ha_γ̇ equals the ha0 of the point),
+//! one non-cohesive reference run serves every point's ⟨ξ_y*⟩, and the table and figure are
+//! written; a key whose table the scene lacks is refused before anything runs.
 
 use std::process::Command;
 
@@ -92,5 +93,21 @@ fn sweep_runs_every_point_and_collects_its_table() {
             r[at("mu")].is_finite() && r[at("sigma_star")] > 0.0,
             "{r:?}"
         );
+        // Every pair counted in <Z> is within the tolerance d0, where the offset well is at
+        // least half its contact value: <Phi_loc>/Phi_vdW >= <Z>/2.
+        assert!(
+            r[at("z_mean")] > 0.0 && r[at("phi_loc")] >= 0.5 * r[at("z_mean")],
+            "Z {} Phi_loc {}",
+            r[at("z_mean")],
+            r[at("phi_loc")]
+        );
+        assert!(
+            r[at("xi_y0")] > 0.0 && r[at("xi_star_y")].is_finite(),
+            "{r:?}"
+        );
     }
+    // One reference for both points (cohesion is the only difference between them).
+    assert_eq!(rows[0][at("xi_y0")], rows[1][at("xi_y0")]);
+    let runs = std::fs::read_dir(d.join("out/tables")).unwrap().count();
+    assert_eq!(runs, 3, "two points and one reference");
 }

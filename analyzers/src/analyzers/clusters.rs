@@ -7,12 +7,18 @@
 //! Note: ch3 §4 items 3 and 5; ch4 §2.4–2.5. Parameter: δ_tol [m] (default d0 when the run has
 //! cohesion, so that bonded pairs oscillating in the well stay counted, else 0). A cluster
 //! wraps along i when a bond closes a loop with a net image shift along i; its extent is then
-//! L_i (ξ = L_i/2), and every extent is capped at L_i. Outputs `clusters` (one row per frame)
-//! and `clusters/sizes` (one row per cluster size present).
+//! L_i (ξ = L_i/2), and every extent is capped at L_i. In a sheared box the loop's net shift is
+//! read in the lattice of the sliding images, so crossing the moving boundary is a winding
+//! along y only (ch4 §2.5). With cohesion each row also carries the average local cohesive
+//! potential ⟨Φ_loc⟩/Φ_vdW (ch4 §2.6, `local_potential`), and the summary the fraction of
+//! frames percolated along each axis. Outputs `clusters` (one row per frame) and
+//! `clusters/sizes` (one row per cluster size present).
 
 use crate::analyzer::{Analyzer, AnalyzerError, FrameCtx, Output, RunInfo};
+use crate::analyzers::local_potential::{local_potential, Well};
 use crate::table::Table;
 use grains_core::domain::PeriodicBox;
+use grains_core::effects::vdw_well::WellKind;
 use grains_core::neighbours::fold_pairs_within;
 use grains_core::Vec3;
 use std::collections::{BTreeMap, VecDeque};
@@ -41,6 +47,14 @@ impl ClusterStats {
     pub fn count_of(&self, s: usize) -> usize {
         self.sizes.iter().filter(|&&k| k == s).count()
     }
+}
+
+/// The winding numbers (n_x, n_y, n_z) of a closed loop whose unwrapped end is `r` away from
+/// its start: r = n_x (L_x, 0, 0) + n_y (s, L_y, 0) + n_z (0, 0, L_z) in the lattice of the
+/// Lees-Edwards images with offset `s` (s = 0 for a plain box).
+fn winding(r: Vec3, l: Vec3, s: f64) -> [f64; 3] {
+    let ny = (r.y / l.y).round();
+    [((r.x - ny * s) / l.x).round(), ny, (r.z / l.z).round()]
 }
 
 /// Finds the clusters of particles at `pos` with radii `radius` in `domain`, a contact being a
@@ -85,6 +99,10 @@ pub fn find_clusters(pos: &[Vec3], radius: &[f64], domain: &PeriodicBox, tol: f6
         fill[j as usize] += 1;
     }
     let l = domain.lengths();
+    // The sliding image offset as the smallest shift, in [−L_x/2, L_x/2): the lattice vector
+    // of the box above is (s, L_y, 0), defined only up to whole L_x; the smallest s makes a
+    // strand that merely crosses the sliding boundary wind along y alone (ch4 §2.5).
+    let s = domain.offset() - l.x * (domain.offset() / l.x).round();
     let mut unwrapped = vec![Vec3::zeros(); n];
     let mut seen = vec![false; n];
     let mut comp = vec![u32::MAX; n];
@@ -125,11 +143,9 @@ pub fn find_clusters(pos: &[Vec3], radius: &[f64], domain: &PeriodicBox, tol: f6
                     unwrapped[b] = ub;
                     queue.push_back(b);
                 } else {
-                    let r = ub - unwrapped[b];
+                    let n = winding(ub - unwrapped[b], l, s);
                     for k in 0..3 {
-                        if r[k].abs() > 0.5 * l[k] {
-                            c.wraps[k] = true;
-                        }
+                        c.wraps[k] |= n[k] != 0.0;
                     }
                 }
             }
@@ -178,6 +194,13 @@ pub fn find_clusters(pos: &[Vec3], radius: &[f64], domain: &PeriodicBox, tol: f6
 pub struct Clusters {
     tol_d: Option<f64>,
     tol: f64,
+    /// The run's well, when it has cohesion with a depth.
+    well: Option<Well>,
+    /// Reference effective radius D/4 [m] of Φ_vdW.
+    r_eff_ref: f64,
+    /// Frames seen, and frames with a cluster percolating along each axis.
+    frames: u64,
+    percolated: [u64; 3],
     last: Option<String>,
 }
 
@@ -197,6 +220,10 @@ impl Clusters {
         Ok(Self {
             tol_d,
             tol: 0.0,
+            well: None,
+            r_eff_ref: 0.0,
+            frames: 0,
+            percolated: [0; 3],
             last: None,
         })
     }
@@ -213,19 +240,45 @@ impl Analyzer for Clusters {
             Some(t) => t * d,
             None => run.param("d0").unwrap_or(0.0),
         };
+        self.r_eff_ref = 0.25 * d;
+        self.well = match run.param("well_shape") {
+            None => None,
+            Some(code) => {
+                let kind = WellKind::from_code(code).ok_or_else(|| AnalyzerError::Frame {
+                    analyzer: "clusters",
+                    message: format!(
+                        "run/start well_shape = {code} is not a known well code (0, 1, 2)"
+                    ),
+                })?;
+                Some(Well {
+                    kind,
+                    d0: run.require("clusters", "d0")?,
+                    x_cut: run.require("clusters", "x_cut")?,
+                })
+            }
+        };
         Ok(())
     }
 
     fn compute(&mut self, ctx: &FrameCtx<'_>) -> Result<Vec<Output>, AnalyzerError> {
         let f = ctx.frame;
-        let st = find_clusters(&f.pos, &f.radius, &ctx.domain(), self.tol);
+        let domain = ctx.domain();
+        let st = find_clusters(&f.pos, &f.radius, &domain, self.tol);
+        let phi_loc = self
+            .well
+            .and_then(|w| local_potential(&f.pos, &f.radius, &domain, &w, self.r_eff_ref))
+            .unwrap_or(f64::NAN);
+        self.frames += 1;
+        for k in 0..3 {
+            self.percolated[k] += u64::from(st.percolates[k]);
+        }
         let mut hist: BTreeMap<usize, u64> = BTreeMap::new();
         for &s in &st.sizes {
             *hist.entry(s).or_default() += 1;
         }
         let largest = st.sizes.first().copied().unwrap_or(0);
         self.last = Some(format!(
-            "<Z> {:.4}, {} clusters, largest {largest}, monomers {}, dimers {}, xi {:.3} {:.3} {:.3}, percolating {:?}",
+            "<Z> {:.4}, {} clusters, largest {largest}, monomers {}, dimers {}, xi {:.3} {:.3} {:.3}, <Phi_loc>/Phi_vdW {phi_loc:.3}, percolated in {:.0}/{:.0}/{:.0} % of {} frames",
             st.z_mean,
             st.sizes.len(),
             st.count_of(1),
@@ -233,7 +286,10 @@ impl Analyzer for Clusters {
             st.xi[0],
             st.xi[1],
             st.xi[2],
-            st.percolates
+            100.0 * self.percolated[0] as f64 / self.frames as f64,
+            100.0 * self.percolated[1] as f64 / self.frames as f64,
+            100.0 * self.percolated[2] as f64 / self.frames as f64,
+            self.frames
         ));
         let row = Table::new()
             .f64("time", vec![ctx.header.time])
@@ -253,6 +309,7 @@ impl Analyzer for Clusters {
             .flag("percolates_x", vec![st.percolates[0]])
             .flag("percolates_y", vec![st.percolates[1]])
             .flag("percolates_z", vec![st.percolates[2]])
+            .f64("phi_loc", vec![phi_loc])
             .f64("contact_tol", vec![self.tol])
             .output("clusters", ctx.header)?;
         let sizes = Table::new()
@@ -335,6 +392,84 @@ mod tests {
         let st = find_clusters(&pos[..9], &[0.5; 9], &cube(10.0), 1e-9);
         assert_eq!(st.percolates, [false; 3]);
         assert!((st.xi[2] - 4.0).abs() < 1e-12);
+    }
+
+    /// A box of side 10 sheared so that the image above is offset by `s`.
+    fn sheared(s: f64) -> PeriodicBox {
+        let mut b = PeriodicBox::sheared(Vec3::new(10.0, 10.0, 10.0), 1.0).unwrap();
+        // s = γ̇ L_y t.
+        b.set_time(s / 10.0);
+        assert!((b.offset() - s).abs() < 1e-12);
+        b
+    }
+
+    /// `n` touching spheres stepping by `step` from `start`, wrapped into the box.
+    fn strand(b: &PeriodicBox, start: Vec3, step: Vec3, n: usize) -> Vec<Vec3> {
+        (0..n)
+            .map(|k| {
+                let mut x = start + step * k as f64;
+                let mut v = Vec3::zeros();
+                b.wrap_moving(&mut x, &mut v);
+                x
+            })
+            .collect()
+    }
+
+    #[test]
+    fn lees_edwards_strands_wind_along_the_gradient_only() {
+        // A strand climbing one box in y and drifting by the image offset s closes on the image
+        // of its first sphere: it winds along y alone, at s = 3 and at s = 7 (≡ −3, drift −3).
+        for (s, drift) in [(3.0, 3.0), (7.0, -3.0)] {
+            let b = sheared(s);
+            let pos = strand(
+                &b,
+                Vec3::new(4.0, 0.4, 5.0),
+                Vec3::new(drift / 12.0, 10.0 / 12.0, 0.0),
+                12,
+            );
+            let st = find_clusters(&pos, &[0.5; 12], &b, 1e-9);
+            assert_eq!(st.sizes, vec![12], "s = {s}");
+            assert_eq!(st.contacts, 12, "s = {s}");
+            assert_eq!(st.percolates, [false, true, false], "s = {s}");
+            assert!((st.xi[1] - 5.0).abs() < 1e-12);
+            assert!(
+                (st.xi[0] - 0.5 * 11.0 * 3.0 / 12.0).abs() < 1e-9,
+                "{:?}",
+                st.xi
+            );
+        }
+        // Twice up in y (drift 2s along x) and once along z: the loop's x shift 2s = 6 exceeds
+        // L_x/2, but in the lattice of the images it winds along y and z, not x.
+        let b = sheared(3.0);
+        let pos = strand(
+            &b,
+            Vec3::new(2.0, 0.4, 1.0),
+            Vec3::new(0.25, 10.0 / 12.0, 5.0 / 12.0),
+            24,
+        );
+        let st = find_clusters(&pos, &[0.5; 24], &b, 1e-9);
+        assert_eq!(st.sizes, vec![24]);
+        assert_eq!(st.contacts, 24);
+        assert_eq!(st.percolates, [false, true, true]);
+        // Cut the loop: a strand across the sliding boundary that does not wind, extent 22 steps.
+        let st = find_clusters(&pos[..23], &[0.5; 23], &b, 1e-9);
+        assert_eq!(st.percolates, [false; 3]);
+        assert!((st.xi[0] - 0.5 * 22.0 * 0.25).abs() < 1e-9, "{:?}", st.xi);
+        assert!(
+            (st.xi[1] - 5.0).abs() < 1e-12,
+            "capped at L_y/2: {:?}",
+            st.xi
+        );
+        // A dimer bonded only through the sliding image: particle b sits under a's image.
+        let b = sheared(3.0);
+        let pos = vec![Vec3::new(3.0, 9.7, 3.0), Vec3::new(0.0, 0.7, 3.0)];
+        let st = find_clusters(&pos, &[0.5; 2], &b, 1e-9);
+        assert_eq!(st.sizes, vec![2]);
+        assert!(
+            (st.xi[1] - 0.5).abs() < 1e-9 && st.xi[0].abs() < 1e-9,
+            "{:?}",
+            st.xi
+        );
     }
 
     #[test]

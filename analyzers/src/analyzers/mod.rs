@@ -7,6 +7,7 @@ pub mod cooling;
 pub mod entropy;
 pub mod fluid;
 pub mod gas_solid;
+pub mod local_potential;
 pub mod pairs;
 pub mod stress;
 pub mod temperature;

@@ -25,6 +25,8 @@ pub struct AnalyzedRun<'a> {
     pub args: &'a AnalyzedArgs,
     /// Analyzers, comma-separated.
     pub analyzers: &'a str,
+    /// Further `grains-analyze` options (e.g. `--contact-tol 1e-4`).
+    pub options: &'a [String],
     /// Where `grains-analyze --out` writes (`<tables>/<run_id>/analysis_<name>.arrow`).
     pub tables: &'a Path,
     /// Ctrl-C flag.
@@ -63,6 +65,7 @@ impl AnalyzedRun<'_> {
             "--out",
         ])
         .arg(self.tables)
+        .args(self.options)
         .args(self.args.bus.to_args(Role::Consumer))
         .stdout(std::process::Stdio::null());
         let child = cmd.spawn().context("starting grains-analyze")?;

@@ -1,8 +1,12 @@
 //! `grains sweep SCENE --param KEY=LO..HI:N`: runs the scene at N values of one scene key
 //! (geometric spacing when both ends are positive, else linear; `--linear` forces linear), each
-//! on the bus with `grains-analyze stress,temperature` attached, and collects the steady-state
-//! averages into one table (CSV), printed, and a PNG: σ* and μ against Ha_γ̇ and against Ha_T
-//! (ch4 §2, Figs. 4.2–4.4). Steady state is the temperature analyzer's verdict (a window whose
+//! on the bus with `grains-analyze stress,temperature,clusters` attached, and collects the
+//! steady-state averages into one table (CSV), printed, and a PNG: σ* and μ against Ha_γ̇ and
+//! against Ha_T (ch4 §2, Figs. 4.2–4.4), and ⟨ξ_y*⟩ and ⟨Φ_loc⟩/Φ_vdW against Ha_T (Figs. 4.5,
+//! 4.6). ⟨ξ_y*⟩ = 2(⟨ξ_y⟩ − ⟨ξ_y,0⟩)/L_y (ch4 eq. 4.4, §2.5) takes ⟨ξ_y,0⟩ from the equivalent
+//! non-cohesive run: the point's scene without `[effects.cohesion]`, run once per distinct
+//! reference, its clusters counted with the same contact tolerance (the cohesive point's d0).
+//! y is the gradient axis, the one that crosses the sliding boundary. Steady state is the temperature analyzer's verdict (a window whose
 //! drift is within its noise); the averages run from the first steady frame to the end (the
 //! second half of the run when it never settles, with an empty `steady_from_strain`), with the
 //! standard error of 5 blocks.
@@ -117,41 +121,79 @@ struct Point {
     ha_gamma: f64,
     steady_from: Option<f64>,
     cols: Vec<(f64, f64)>,
+    /// ⟨ξ_y,0⟩ of the reference and ⟨ξ_y*⟩, each with its standard error.
+    xi_star: Option<((f64, f64), (f64, f64))>,
 }
 
-const AVERAGED: [(&str, &str); 6] = [
+const AVERAGED: [(&str, &str); 10] = [
     ("stress", "sigma_star"),
     ("stress", "mu"),
     ("stress", "I"),
     ("stress", "P"),
     ("temperature", "T_scaled"),
     ("temperature", "Ha_T"),
+    ("clusters", "z_mean"),
+    ("clusters", "xi_y"),
+    ("clusters", "phi_loc"),
+    ("clusters", "percolates_y"),
 ];
+/// Index of ⟨ξ_y⟩ in [`AVERAGED`].
+const XI_Y: usize = 7;
 
 fn collect(dir: &std::path::Path, value: f64) -> anyhow::Result<Point> {
-    let st = read_columns(&dir.join("analysis_stress.arrow"))?;
-    let te = read_columns(&dir.join("analysis_temperature.arrow"))?;
+    let tables: HashMap<&str, HashMap<String, Vec<f64>>> = ["stress", "temperature", "clusters"]
+        .into_iter()
+        .map(|t| Ok((t, read_columns(&dir.join(format!("analysis_{t}.arrow")))?)))
+        .collect::<anyhow::Result<_>>()?;
+    let te = &tables["temperature"];
     let get = |t: &HashMap<String, Vec<f64>>, c: &str| -> anyhow::Result<Vec<f64>> {
         t.get(c)
             .cloned()
             .with_context(|| format!("{}: no column {c}", dir.display()))
     };
-    let steady = get(&te, "steady")?;
-    let strain = get(&te, "strain")?;
+    let steady = get(te, "steady")?;
+    let strain = get(te, "strain")?;
     let from = steady.iter().position(|&s| s > 0.5);
     // Never steady: the second half of the run, and the table says so.
     let start = from.unwrap_or(steady.len() / 2);
     let mut cols = Vec::new();
     for (table, c) in AVERAGED {
-        let x = get(if table == "stress" { &st } else { &te }, c)?;
+        let x = get(&tables[table], c)?;
         cols.push(block_mean(&x, start));
     }
     Ok(Point {
         value,
-        ha_gamma: get(&te, "Ha_gamma")?.first().copied().unwrap_or(f64::NAN),
+        ha_gamma: get(te, "Ha_gamma")?.first().copied().unwrap_or(f64::NAN),
         steady_from: from.map(|i| strain[i]),
         cols,
+        xi_star: None,
     })
+}
+
+/// The equivalent non-cohesive scene of ch4 eq. 4.4: `text` without `[effects.cohesion]`
+/// (None when the scene has no cohesion).
+pub fn without_cohesion(file: &str, text: &str) -> anyhow::Result<Option<String>> {
+    let mut doc: toml::Table = text.parse().with_context(|| format!("{file}: not TOML"))?;
+    let Some(effects) = doc.get_mut("effects").and_then(toml::Value::as_table_mut) else {
+        return Ok(None);
+    };
+    if effects.remove("cohesion").is_none() {
+        return Ok(None);
+    }
+    if let Some(toml::Value::String(name)) = doc.get_mut("name") {
+        name.push_str("-reference");
+    }
+    Ok(Some(toml::to_string(&doc)?))
+}
+
+/// A point to run: its value, scene, contact tolerance (in D) and reference (index into the
+/// distinct reference scenes).
+struct Planned {
+    value: f64,
+    scene: Scene,
+    tol_d: Option<f64>,
+    l_y: f64,
+    reference: Option<usize>,
 }
 
 /// `grains sweep`.
@@ -160,41 +202,105 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let p = parse_param(&a.param, a.linear)?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let tables = a.out.join("tables");
-    // Every point is built (and validated) before the first one runs.
-    let mut scenes = Vec::new();
+    // Every point, and its non-cohesive reference, is built (and validated) before the first
+    // one runs.
+    let mut planned = Vec::new();
+    let mut references: Vec<(String, Option<f64>, Scene)> = Vec::new();
     for &v in &p.values {
         let text = with_value(&base.path, &base.text, &p.key, v)?;
         let label = format!("{} ({} = {v:.4e})", base.path, p.key);
-        let s = Scene::parse(&label, &text).map_err(|e| anyhow::anyhow!("{e}"))?;
-        s.build().map_err(|e| anyhow::anyhow!("{e}"))?;
-        scenes.push((v, s));
+        let scene = Scene::parse(&label, &text).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let b = scene.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let diameter = b.table.get("D").or(b.table.get("l_ref")).unwrap_or(1.0);
+        let tol_d = b.table.get("d0").map(|d0| d0 / diameter);
+        let reference = match without_cohesion(&label, &text)? {
+            None => None,
+            Some(rt) => Some(
+                match references
+                    .iter()
+                    .position(|(t, k, _)| *t == rt && *k == tol_d)
+                {
+                    Some(i) => i,
+                    None => {
+                        let rl = format!("{label}, without [effects.cohesion]");
+                        let rs = Scene::parse(&rl, &rt).map_err(|e| anyhow::anyhow!("{e}"))?;
+                        rs.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+                        references.push((rt, tol_d, rs));
+                        references.len() - 1
+                    }
+                },
+            ),
+        };
+        planned.push(Planned {
+            value: v,
+            scene,
+            tol_d,
+            l_y: b.world.domain.lengths().y,
+            reference,
+        });
     }
-    let runner = AnalyzedRun {
-        args: &a.run,
-        analyzers: "stress,temperature",
-        tables: &tables,
-        stop: stop_flag(),
-    };
-    let mut points = Vec::new();
-    for (v, s) in &scenes {
-        let (name, run_id, status) = runner.run(s)?;
-        if status != Status::Completed {
-            eprintln!("{name} at {} = {v}: run ended {}", p.key, status.name());
-            if status == Status::Interrupted {
-                break;
+    let stop = stop_flag();
+    let run_point =
+        |scene: &Scene, tol_d: Option<f64>, value: f64| -> anyhow::Result<Option<Point>> {
+            let options: Vec<String> = tol_d
+                .map(|t| vec!["--contact-tol".into(), format!("{t:e}")])
+                .unwrap_or_default();
+            let runner = AnalyzedRun {
+                args: &a.run,
+                analyzers: "stress,temperature,clusters",
+                options: &options,
+                tables: &tables,
+                stop: stop.clone(),
+            };
+            let (name, run_id, status) = runner.run(scene)?;
+            match status {
+                Status::Completed => Ok(Some(collect(&tables.join(&run_id), value)?)),
+                Status::Interrupted => bail!("{name}: interrupted"),
+                other => {
+                    eprintln!("{name} at {} = {value}: run ended {}", p.key, other.name());
+                    Ok(None)
+                }
             }
-            continue;
+        };
+    let mut reference_xi = Vec::new();
+    for (_, tol_d, rs) in &references {
+        println!("\n-- non-cohesive reference for <xi_y*> (ch4 eq. 4.4)");
+        reference_xi.push(run_point(rs, *tol_d, f64::NAN)?.map(|pt| pt.cols[XI_Y]));
+    }
+    let mut points = Vec::new();
+    for pl in &planned {
+        if let Some(mut pt) = run_point(&pl.scene, pl.tol_d, pl.value)? {
+            if let Some(Some((x0, se0))) = pl.reference.map(|r| reference_xi[r]) {
+                let (x, se) = pt.cols[XI_Y];
+                pt.xi_star = Some((
+                    (x0, se0),
+                    (
+                        2.0 * (x - x0) / pl.l_y,
+                        2.0 * (se * se + se0 * se0).sqrt() / pl.l_y,
+                    ),
+                ));
+            }
+            points.push(pt);
         }
-        points.push(collect(&tables.join(&run_id), *v)?);
     }
     let mut csv = format!("{},Ha_gamma,steady_from_strain", p.key);
     for (_, c) in AVERAGED {
         let _ = write!(csv, ",{c},{c}_se");
     }
-    csv.push('\n');
+    csv.push_str(",xi_y0,xi_y0_se,xi_star_y,xi_star_y_se\n");
     println!(
-        "\n{:>12} {:>10} {:>8} {:>22} {:>22} {:>10} {:>10}",
-        p.key, "Ha_gamma", "steady@", "sigma*", "mu", "T/(gD)^2", "Ha_T"
+        "\n{:>12} {:>10} {:>8} {:>22} {:>22} {:>10} {:>10} {:>7} {:>20} {:>8} {:>6}",
+        p.key,
+        "Ha_gamma",
+        "steady@",
+        "sigma*",
+        "mu",
+        "T/(gD)^2",
+        "Ha_T",
+        "<Z>",
+        "<xi_y*>",
+        "Phi_loc",
+        "perc_y"
     );
     for pt in &points {
         let _ = write!(
@@ -207,10 +313,13 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         for (m, se) in &pt.cols {
             let _ = write!(csv, ",{m:e},{se:e}");
         }
-        csv.push('\n');
+        let ((x0, se0), (xs, xs_se)) = pt
+            .xi_star
+            .unwrap_or(((f64::NAN, f64::NAN), (f64::NAN, f64::NAN)));
+        let _ = writeln!(csv, ",{x0:e},{se0:e},{xs:e},{xs_se:e}");
         let c = &pt.cols;
         println!(
-            "{:>12.4e} {:>10.4e} {:>8} {:>12.4e} ± {:<8.2e} {:>12.4e} ± {:<8.2e} {:>10.4e} {:>10.4e}",
+            "{:>12.4e} {:>10.4e} {:>8} {:>12.4e} ± {:<8.2e} {:>12.4e} ± {:<8.2e} {:>10.4e} {:>10.4e} {:>7.3} {:>10.3e} ± {:<7.1e} {:>8.3} {:>6.2}",
             pt.value,
             pt.ha_gamma,
             pt.steady_from.map_or("never".into(), |s| format!("{s:.2}")),
@@ -219,7 +328,12 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
             c[1].0,
             c[1].1,
             c[4].0,
-            c[5].0
+            c[5].0,
+            c[6].0,
+            xs,
+            xs_se,
+            c[8].0,
+            c[9].0
         );
         if pt.steady_from.is_none() {
             println!("             (never steady: averaged over the second half; lengthen [shear] strain)");
@@ -227,16 +341,17 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
     }
     let csv_path = a.out.join("sweep.csv");
     std::fs::write(&csv_path, csv).with_context(|| format!("writing {}", csv_path.display()))?;
-    let series = |x: &dyn Fn(&Point) -> f64, k: usize, name: &str, colour: usize| Series {
-        name: name.into(),
-        points: points
-            .iter()
-            .map(|pt| (x(pt), pt.cols[k].0))
-            .filter(|(x, y)| x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0)
-            .collect(),
-        mark: Mark::Points,
-        colour,
-    };
+    let series =
+        |x: &dyn Fn(&Point) -> f64, y: &dyn Fn(&Point) -> f64, name: &str, colour: usize| Series {
+            name: name.into(),
+            points: points
+                .iter()
+                .map(|pt| (x(pt), y(pt)))
+                .filter(|(x, y)| x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0)
+                .collect(),
+            mark: Mark::Points,
+            colour,
+        };
     let png_path = a.out.join("sweep.png");
     png(
         &png_path,
@@ -247,8 +362,8 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
                 y_label: "σ*, μ".into(),
                 log: (true, true),
                 series: vec![
-                    series(&|pt| pt.ha_gamma, 0, "σ*", 1),
-                    series(&|pt| pt.ha_gamma, 1, "μ", 2),
+                    series(&|pt| pt.ha_gamma, &|pt| pt.cols[0].0, "σ*", 1),
+                    series(&|pt| pt.ha_gamma, &|pt| pt.cols[1].0, "μ", 2),
                 ],
             },
             Panel {
@@ -257,8 +372,23 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
                 y_label: "σ*, μ".into(),
                 log: (true, true),
                 series: vec![
-                    series(&|pt| pt.cols[5].0, 0, "σ*", 1),
-                    series(&|pt| pt.cols[5].0, 1, "μ", 2),
+                    series(&|pt| pt.cols[5].0, &|pt| pt.cols[0].0, "σ*", 1),
+                    series(&|pt| pt.cols[5].0, &|pt| pt.cols[1].0, "μ", 2),
+                ],
+            },
+            Panel {
+                title: "⟨ξ_y*⟩ (ch4 eq. 4.4) and ⟨Φ_loc⟩/Φ_vdW against Ha_T".into(),
+                x_label: "Ha_T".into(),
+                y_label: "⟨ξ_y*⟩, ⟨Φ_loc⟩/Φ_vdW".into(),
+                log: (true, true),
+                series: vec![
+                    series(
+                        &|pt| pt.cols[5].0,
+                        &|pt| pt.xi_star.map_or(f64::NAN, |x| x.1 .0),
+                        "⟨ξ_y*⟩",
+                        1,
+                    ),
+                    series(&|pt| pt.cols[5].0, &|pt| pt.cols[8].0, "⟨Φ_loc⟩/Φ_vdW", 2),
                 ],
             },
         ],

@@ -236,6 +236,7 @@ pub fn exec(a: ValidateArgs) -> anyhow::Result<ExitCode> {
     let runner = AnalyzedRun {
         args: &a.run,
         analyzers: "cooling,clusters",
+        options: &[],
         tables: &tables,
         stop: stop_flag(),
     };

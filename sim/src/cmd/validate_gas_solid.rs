@@ -50,6 +50,7 @@ pub fn exec(a: ValidateArgs) -> anyhow::Result<ExitCode> {
     let runner = AnalyzedRun {
         args: &a.run,
         analyzers: "gas_solid,fluid",
+        options: &[],
         tables: &tables,
         stop: stop_flag(),
     };

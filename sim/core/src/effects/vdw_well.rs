@@ -38,6 +38,8 @@ struct Raw {
 pub trait WellShape: Copy + Debug + Send + Sync + 'static {
     /// Scene name of the shape.
     const NAME: &'static str;
+    /// The shape's kind, published as the `well_shape` row of run/start.
+    const KIND: WellKind;
     /// Attractive force divided by (A a_r/6) at gap x > 0 inside the cutoff.
     fn force_scaled(x: f64, d0: f64) -> f64;
     /// Potential divided by (A a_r/6) at gap x ≥ 0 (negative; unshifted).
@@ -58,6 +60,7 @@ pub struct ContactOnly;
 
 impl WellShape for Offset {
     const NAME: &'static str = "offset";
+    const KIND: WellKind = WellKind::Offset;
     #[inline(always)]
     fn force_scaled(x: f64, d0: f64) -> f64 {
         let s = x + d0;
@@ -73,6 +76,7 @@ impl WellShape for Offset {
 
 impl WellShape for Saturated {
     const NAME: &'static str = "saturated";
+    const KIND: WellKind = WellKind::Saturated;
     #[inline(always)]
     fn force_scaled(x: f64, d0: f64) -> f64 {
         let s = x.max(d0);
@@ -92,6 +96,7 @@ impl WellShape for Saturated {
 
 impl WellShape for ContactOnly {
     const NAME: &'static str = "none";
+    const KIND: WellKind = WellKind::None;
     #[inline(always)]
     fn force_scaled(_: f64, _: f64) -> f64 {
         0.0
@@ -127,6 +132,34 @@ pub enum WellKind {
     Saturated,
     /// [`ContactOnly`].
     None,
+}
+
+impl WellKind {
+    /// The code of the `well_shape` row in run/start (0 offset, 1 saturated, 2 none).
+    pub fn code(self) -> f64 {
+        match self {
+            Self::Offset => 0.0,
+            Self::Saturated => 1.0,
+            Self::None => 2.0,
+        }
+    }
+
+    /// The kind a `well_shape` code names.
+    pub fn from_code(code: f64) -> Option<Self> {
+        [Self::Offset, Self::Saturated, Self::None]
+            .into_iter()
+            .find(|k| k.code() == code)
+    }
+
+    /// The unshifted potential divided by (A a_r/6) at gap x ≥ 0 (ch2 §2.2), so analyzers
+    /// evaluate the well a run used from its published constants.
+    pub fn potential_scaled(self, x: f64, d0: f64) -> f64 {
+        match self {
+            Self::Offset => Offset::potential_scaled(x, d0),
+            Self::Saturated => Saturated::potential_scaled(x, d0),
+            Self::None => ContactOnly::potential_scaled(x, d0),
+        }
+    }
 }
 
 /// Reads the `well` key alone (the registry needs it to pick the type).
@@ -255,6 +288,12 @@ impl<S: WellShape> Effect for VdwWell<S> {
             Resolved::new("d0", self.d0, "m", "ch2 §2.2"),
             Resolved::new("cutoff_d0", self.cutoff, "-", "ch2 §2.2"),
             Resolved::new("x_cut", self.x_cut, "m", "ch2 §2.2"),
+            Resolved::new(
+                "well_shape",
+                S::KIND.code(),
+                "-",
+                "ch2 Fig. 2.1: 0 offset, 1 saturated, 2 none",
+            ),
         ]
     }
     fn reach(&self) -> f64 {
