@@ -79,6 +79,7 @@ fn checkpoint_of(b: &Built, o: &RunOptions) -> Checkpoint {
         force: f.force.clone(),
         torque: f.torque.clone(),
         history: b.stepper.kernel().history(&b.world.particles),
+        fluid: b.stepper.fluid().map(|f| f.state()),
     }
 }
 

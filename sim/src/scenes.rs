@@ -22,6 +22,10 @@ pub const SCENES: &[(&str, &str)] = &[
     ),
     ("shear-smooth", include_str!("../scenes/shear-smooth.toml")),
     (
+        "shear-bagnold",
+        include_str!("../scenes/shear-bagnold.toml"),
+    ),
+    (
         "shear-frictional-small",
         include_str!("../scenes/shear-frictional-small.toml"),
     ),

@@ -178,37 +178,38 @@ fn final_checkpoint(path: &std::path::Path) -> checkpoint::Checkpoint {
     checkpoint::decode(&m.batch).unwrap()
 }
 
-/// Run 200 steps, checkpoint, resume 200 more: the same state as 400 steps straight.
-#[test]
-fn resume_is_bit_identical() {
-    let d = tmp("resume");
-    let scene = scene_file("resume", SCENE);
+/// Runs `text` 400 steps straight, and 200 steps with a checkpoint then resumed for 200 more;
+/// returns the final checkpoints (half, straight, resumed).
+fn straight_and_resumed(
+    name: &str,
+    text: &str,
+) -> (
+    checkpoint::Checkpoint,
+    checkpoint::Checkpoint,
+    checkpoint::Checkpoint,
+) {
+    let d = tmp(name);
+    let scene = scene_file(name, text);
     let (straight, half, resumed) = (
         d.join("straight.arrow"),
         d.join("half.arrow"),
         d.join("resumed.arrow"),
     );
     let ok = |mut c: Child| assert!(c.wait().unwrap().success());
-    ok(spawn(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--bus",
-        "memory",
-        "--steps",
-        "400",
-        "--checkpoint",
-        straight.to_str().unwrap(),
-    ]));
-    ok(spawn(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--bus",
-        "memory",
-        "--steps",
-        "200",
-        "--checkpoint",
-        half.to_str().unwrap(),
-    ]));
+    let run = |steps: &str, out: &PathBuf| {
+        ok(spawn(&[
+            "run",
+            scene.to_str().unwrap(),
+            "--bus",
+            "memory",
+            "--steps",
+            steps,
+            "--checkpoint",
+            out.to_str().unwrap(),
+        ]))
+    };
+    run("400", &straight);
+    run("200", &half);
     ok(spawn(&[
         "resume",
         half.to_str().unwrap(),
@@ -219,18 +220,23 @@ fn resume_is_bit_identical() {
         "--checkpoint",
         resumed.to_str().unwrap(),
     ]));
-    let (a, b, h) = (
+    let (h, a, b) = (
+        final_checkpoint(&half),
         final_checkpoint(&straight),
         final_checkpoint(&resumed),
-        final_checkpoint(&half),
     );
-    assert_eq!(h.step, 200);
+    assert_eq!((h.step, a.step, b.step), (200, 400, 400));
+    (h, a, b)
+}
+
+/// Run 200 steps, checkpoint, resume 200 more: the same state as 400 steps straight.
+#[test]
+fn resume_is_bit_identical() {
+    let (h, a, b) = straight_and_resumed("resume", SCENE);
     assert!(
         !h.history.is_empty(),
         "the checkpoint holds contact histories mid-contact"
     );
-    assert_eq!(a.step, 400);
-    assert_eq!(b.step, 400);
     assert!(
         a.particles == b.particles,
         "resumed state differs from the straight run"
@@ -239,6 +245,41 @@ fn resume_is_bit_identical() {
     println!(
         "resume: {} contact histories at the checkpoint; 200+200 steps bit-identical to 400",
         h.history.len()
+    );
+}
+
+/// A gas-solid run (local solid fraction, 32 particle steps per fluid step) checkpointed
+/// between two fluid steps resumes with its fluid: particles, fluid spectrum, owed impulses
+/// and energy counters after 200 + 200 steps equal those of 400 steps straight, bit for bit.
+#[test]
+fn gas_solid_resume_is_bit_identical() {
+    const GAS_SOLID: &str = "name = \"gs-resume\"\nkind = \"gas-solid\"\nseed = 5\n[domain]\nsolid_fraction = 0.2\n\
+[particles]\ncount = 200\ndiameter = 1.0\ndensity = 1.0\n[initial]\nplacement = \"random\"\ntemperature = 1.0\n\
+[effects.contact]\nmodel = \"lsd\"\nk_star = 1.0e4\nrestitution = 0.8\n\
+[effects.fluid]\nmodel = \"spectral\"\ncells = 8\ndensity_ratio = 100.0\nre_t = 3.0\nclosure = \"tenneti\"\nfraction = \"local\"\n\
+[time]\nsteps = 600\n[output]\nevery = 100\n";
+    let (h, a, b) = straight_and_resumed("resume-fluid", GAS_SOLID);
+    let hf = h.fluid.as_ref().expect("the checkpoint holds the fluid");
+    assert!(
+        hf.since > 0 && hf.impulse.iter().any(|j| j.norm() > 0.0),
+        "checkpointed between fluid steps, with impulses owed (since = {})",
+        hf.since
+    );
+    assert_eq!(hf.phi.len(), 512);
+    let (fa, fb) = (a.fluid.as_ref().unwrap(), b.fluid.as_ref().unwrap());
+    assert!(fa.counters.fluid_steps > hf.counters.fluid_steps);
+    assert!(
+        a.particles == b.particles,
+        "resumed particles differ from the straight run"
+    );
+    assert_eq!(a.force, b.force);
+    assert!(
+        fa == fb,
+        "resumed fluid state differs from the straight run"
+    );
+    println!(
+        "gas-solid resume: checkpoint {} steps into a fluid step, {} fluid steps; 200+200 bit-identical to 400",
+        hf.since, fa.counters.fluid_steps
     );
 }
 

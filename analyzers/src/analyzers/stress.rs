@@ -6,9 +6,10 @@
 //!
 //! Output `analysis/stress`, one row per frame: P, tau, mu (NaN when P ≤ 0: ch4 §6 "do not
 //! average µ across a sign change"), N1 = P_xx − P_yy, N2 = P_yy − P_zz, the xy component and the
-//! pressure of each part, I = γ̇ D sqrt(ρ/P), sigma* = τ D³/Φ_vdW (cohesive runs), the viscous
-//! heating rate τ γ̇ V, the dissipation rate between this frame and the last (dashpot + friction
-//! counters), the shear-work rate from the boundary counter, and the cumulative counters.
+//! pressure of each part, I = γ̇ D sqrt(ρ/P), sigma* = τ D³/Φ_vdW (cohesive runs), tau_bagnold
+//! and P_bagnold = τ/(ρD²γ̇²) and P/(ρD²γ̇²), the viscous heating rate τ γ̇ V, the dissipation
+//! rate between this frame and the last (dashpot + friction counters), the shear-work rate from
+//! the boundary counter, and the cumulative counters.
 //! With the contact list in the frames (`[output] forces`), also `analysis/stress/atom`: the
 //! per-particle virial by kind ([`per_particle_virial`]).
 
@@ -126,6 +127,8 @@ impl Analyzer for Stress {
         } else {
             f64::NAN
         };
+        // Bagnold's stress scale ρ D² γ̇² (ch4 App. H: the inertial regime's τ and P ∝ γ̇²).
+        let bagnold = self.rho * (self.diameter * self.rate).powi(2);
         let e = fs.energy;
         let t = ctx.header.time;
         let (diss_rate, work_rate) = match self.last {
@@ -150,7 +153,9 @@ impl Analyzer for Stress {
             .f64("N1", vec![total.n1])
             .f64("N2", vec![total.n2])
             .f64("I", vec![inertial])
-            .f64("sigma_star", vec![sigma_star]);
+            .f64("sigma_star", vec![sigma_star])
+            .f64("tau_bagnold", vec![total.tau / bagnold])
+            .f64("P_bagnold", vec![total.p / bagnold]);
         for (name, part) in parts(&fs.stress) {
             let s = scalars(part);
             table = table

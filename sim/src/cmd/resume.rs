@@ -1,5 +1,6 @@
 //! `grains resume CHECKPOINT`: rebuild the scene stored in a checkpoint, restore particles, the
-//! forces of the last evaluation and every contact's history, and continue bit-identically.
+//! forces of the last evaluation, every contact's history and, in gas-solid runs, the fluid's
+//! state, and continue bit-identically.
 
 use crate::cli::ResumeArgs;
 use crate::runner::new_run_id;
@@ -37,15 +38,6 @@ pub fn exec(args: ResumeArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(2));
         }
     };
-    if b.stepper.fluid().is_some() {
-        // A checkpoint holds the particles and their contacts, not the fluid's field; resuming
-        // with a fresh quiescent fluid would silently change the run.
-        eprintln!(
-            "error: {}: the run has [effects.fluid], whose velocity field checkpoints do not hold; gas-solid runs cannot be resumed (start the scene again)",
-            args.from.display()
-        );
-        return Ok(ExitCode::from(2));
-    }
     b.world.particles = cp.particles.clone();
     b.world.step = cp.step;
     b.world.time = cp.time;
@@ -55,6 +47,31 @@ pub fn exec(args: ResumeArgs) -> anyhow::Result<ExitCode> {
         .kernel_mut()
         .restore_history(&b.world.particles, &b.world.domain, &cp.history);
     b.stepper.set_forces(cp.force.clone(), cp.torque.clone());
+    // A gas-solid run continues with its fluid exactly as it was; a checkpoint without the
+    // fluid's state (or one for another grid) would silently restart it, so it is refused.
+    match (b.stepper.fluid_mut(), &cp.fluid) {
+        (None, None) => {}
+        (Some(f), Some(state)) => {
+            if let Err(e) = f.restore(&b.world.particles, state.clone()) {
+                eprintln!("error: {}: {e}", args.from.display());
+                return Ok(ExitCode::from(2));
+            }
+        }
+        (Some(_), None) => {
+            eprintln!(
+                "error: {}: the scene has [effects.fluid] but the checkpoint holds no fluid state (written by an older grains); start the scene again",
+                args.from.display()
+            );
+            return Ok(ExitCode::from(2));
+        }
+        (None, Some(_)) => {
+            eprintln!(
+                "error: {}: the checkpoint holds a fluid state but its scene has no [effects.fluid]",
+                args.from.display()
+            );
+            return Ok(ExitCode::from(2));
+        }
+    }
     let steps = args.steps.unwrap_or(b.steps.saturating_sub(cp.step));
     let every = args.every.unwrap_or(b.output_every).max(1);
     let run_id = args

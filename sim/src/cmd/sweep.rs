@@ -125,7 +125,7 @@ struct Point {
     xi_star: Option<((f64, f64), (f64, f64))>,
 }
 
-const AVERAGED: [(&str, &str); 10] = [
+const AVERAGED: [(&str, &str); 12] = [
     ("stress", "sigma_star"),
     ("stress", "mu"),
     ("stress", "I"),
@@ -136,6 +136,8 @@ const AVERAGED: [(&str, &str); 10] = [
     ("clusters", "xi_y"),
     ("clusters", "phi_loc"),
     ("clusters", "percolates_y"),
+    ("stress", "tau_bagnold"),
+    ("stress", "P_bagnold"),
 ];
 /// Index of ⟨ξ_y⟩ in [`AVERAGED`].
 const XI_Y: usize = 7;
@@ -289,7 +291,7 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
     }
     csv.push_str(",xi_y0,xi_y0_se,xi_star_y,xi_star_y_se\n");
     println!(
-        "\n{:>12} {:>10} {:>8} {:>22} {:>22} {:>10} {:>10} {:>7} {:>20} {:>8} {:>6}",
+        "\n{:>12} {:>10} {:>8} {:>22} {:>22} {:>10} {:>10} {:>7} {:>20} {:>8} {:>6} {:>20} {:>20}",
         p.key,
         "Ha_gamma",
         "steady@",
@@ -300,7 +302,9 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         "<Z>",
         "<xi_y*>",
         "Phi_loc",
-        "perc_y"
+        "perc_y",
+        "tau/(rho D^2 g^2)",
+        "P/(rho D^2 g^2)"
     );
     for pt in &points {
         let _ = write!(
@@ -319,7 +323,7 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         let _ = writeln!(csv, ",{x0:e},{se0:e},{xs:e},{xs_se:e}");
         let c = &pt.cols;
         println!(
-            "{:>12.4e} {:>10.4e} {:>8} {:>12.4e} ± {:<8.2e} {:>12.4e} ± {:<8.2e} {:>10.4e} {:>10.4e} {:>7.3} {:>10.3e} ± {:<7.1e} {:>8.3} {:>6.2}",
+            "{:>12.4e} {:>10.4e} {:>8} {:>12.4e} ± {:<8.2e} {:>12.4e} ± {:<8.2e} {:>10.4e} {:>10.4e} {:>7.3} {:>10.3e} ± {:<7.1e} {:>8.3} {:>6.2} {:>10.4e} ± {:<7.1e} {:>10.4e} ± {:<7.1e}",
             pt.value,
             pt.ha_gamma,
             pt.steady_from.map_or("never".into(), |s| format!("{s:.2}")),
@@ -333,7 +337,11 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
             xs,
             xs_se,
             c[8].0,
-            c[9].0
+            c[9].0,
+            c[10].0,
+            c[10].1,
+            c[11].0,
+            c[11].1
         );
         if pt.steady_from.is_none() {
             println!("             (never steady: averaged over the second half; lengthen [shear] strain)");

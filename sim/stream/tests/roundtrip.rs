@@ -1,8 +1,11 @@
 //! Every schema survives encode → bus → decode bit for bit, on the in-memory, iceoryx2 and zenoh
 //! transports; gaps and malformed payloads are reported without stopping the subscriber.
 
+use grains_core::fluid::effect::{FluidCounters, FluidState};
+use grains_core::fluid::fft::C64;
 use grains_core::scene::Scene;
 use grains_core::step::PairHistory;
+use grains_core::Vec3;
 use grains_stream::bus::{Bus, Delivery, Inlet, Outlet, Received};
 use grains_stream::schema::{checkpoint, contacts, log, particles, run_end};
 use grains_stream::topic::{Topic, TopicPattern};
@@ -105,6 +108,7 @@ fn exercise(bus: &dyn Bus, run: &str) {
             history: [1e-3, -2e-3, 0.5],
         }],
         particles: p.clone(),
+        fluid: None,
     };
     out.send("checkpoint", 7, 0.7, &checkpoint::encode(&cp).unwrap())
         .unwrap();
@@ -112,6 +116,37 @@ fn exercise(bus: &dyn Bus, run: &str) {
         checkpoint::decode(&next_message(&mut inlet).batch).unwrap(),
         cp
     );
+    // With a fluid (a 2³ grid, local fraction): every value comes back bit for bit.
+    let wave = |k: usize, s: f64| C64::new((k as f64 * s).sin() / 3.0, (k as f64).cos() * 1e-17);
+    let fl = FluidState {
+        spectrum: [
+            (0..8).map(|k| wave(k, 1.0)).collect(),
+            (0..8).map(|k| wave(k, 0.7)).collect(),
+            (0..8).map(|k| wave(k, 0.1)).collect(),
+        ],
+        phi: (0..8).map(|k| 0.2 + k as f64 / 7.0 * 1e-3).collect(),
+        impulse: p.vel.iter().map(|v| v * (1.0 / 3.0)).collect(),
+        drive_impulse: Vec3::new(0.1, -1.0 / 3.0, 2e-300),
+        since: 3,
+        elapsed: 3.0 * 0.1 / 7.0,
+        counters: FluidCounters {
+            drag_on_particles: -1.0 / 7.0,
+            drag_on_fluid: 0.3,
+            viscous: 1e-9 / 3.0,
+            drive_on_particles: 0.0,
+            drive_on_fluid: -0.0,
+            fluid_steps: 12,
+        },
+    };
+    let cpf = checkpoint::Checkpoint {
+        fluid: Some(fl),
+        ..cp.clone()
+    };
+    out.send("checkpoint", 7, 0.7, &checkpoint::encode(&cpf).unwrap())
+        .unwrap();
+    let back = checkpoint::decode(&next_message(&mut inlet).batch).unwrap();
+    assert_eq!(back, cpf);
+    assert_eq!(back.history, cp.history, "contacts survive the fluid rows");
 
     out.send(
         "log",

@@ -20,6 +20,7 @@
 use super::coupled::{corrected_drag, SelfMobility};
 use super::coupling::{interpolate, solid_fraction, spread};
 use super::drag::{Closure, DragAt};
+use super::fft::C64;
 use super::spectral::SpectralFluid;
 use crate::state::{Particles, Vec3};
 use rayon::prelude::*;
@@ -62,6 +63,27 @@ pub struct FluidCounters {
     pub drive_on_fluid: f64,
     /// Fluid steps taken.
     pub fluid_steps: u64,
+}
+
+/// What a checkpoint needs of the fluid effect to resume bit for bit: the spectral velocity,
+/// the local solid fraction of the last fluid step, what the particles owe the fluid since then,
+/// and the counters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FluidState {
+    /// Fourier coefficients of the velocity (x-fastest, n³ per component).
+    pub spectrum: [Vec<C64>; 3],
+    /// Local solid fraction on the grid at the last fluid step (empty with the mean fraction).
+    pub phi: Vec<f64>,
+    /// Drag impulse of each particle since the last fluid step [N s].
+    pub impulse: Vec<Vec3>,
+    /// The drive's acceleration integrated since the last fluid step [m/s].
+    pub drive_impulse: Vec3,
+    /// Particle steps since the last fluid step.
+    pub since: u64,
+    /// Time since the last fluid step [s].
+    pub elapsed: f64,
+    /// Energy counters.
+    pub counters: FluidCounters,
 }
 
 /// The fluid effect.
@@ -292,6 +314,53 @@ impl FluidEffect {
         self.since = 0;
         self.elapsed = 0.0;
         self.refresh_fraction(p);
+    }
+
+    /// The state a checkpoint stores.
+    pub fn state(&self) -> FluidState {
+        FluidState {
+            spectrum: self.fluid.spectrum().clone(),
+            phi: self.phi.clone(),
+            impulse: self.impulse.clone(),
+            drive_impulse: self.drive_impulse,
+            since: self.since,
+            elapsed: self.elapsed,
+            counters: self.counters,
+        }
+    }
+
+    /// Restores a [`FluidEffect::state`] taken with the particles `p` of the same run.
+    pub fn restore(&mut self, p: &Particles, s: FluidState) -> Result<(), String> {
+        let cells = self.u[0].len();
+        if s.impulse.len() != p.len() {
+            return Err(format!(
+                "fluid state holds {} particle impulses for {} particles",
+                s.impulse.len(),
+                p.len()
+            ));
+        }
+        let local = self.fraction == FractionSource::Local;
+        if local && s.phi.len() != cells {
+            return Err(format!(
+                "fluid state holds {} solid-fraction cells, the grid has {cells}",
+                s.phi.len()
+            ));
+        }
+        self.fluid.set_spectrum(s.spectrum)?;
+        self.u = self.fluid.velocity();
+        // The totals (Σ volume, Σ mass) do not depend on the positions; the local fraction is
+        // that of the last fluid step, restored below, not that of the present positions.
+        self.drag = vec![Vec3::zeros(); p.len()];
+        self.refresh_fraction(p);
+        if local {
+            self.phi = s.phi;
+        }
+        self.impulse = s.impulse;
+        self.drive_impulse = s.drive_impulse;
+        self.since = s.since;
+        self.elapsed = s.elapsed;
+        self.counters = s.counters;
+        Ok(())
     }
 
     /// The fluid.

@@ -122,6 +122,27 @@ impl SpectralFluid {
         g.into_iter().map(|c| c.re).collect()
     }
 
+    /// The Fourier coefficients of the velocity (x-fastest, n³ each): the whole state, as a
+    /// checkpoint stores it.
+    pub fn spectrum(&self) -> &[Vec<C64>; 3] {
+        &self.u
+    }
+
+    /// Sets the Fourier coefficients from [`Self::spectrum`] of the same grid (a checkpoint of
+    /// a divergence-free, dealiased field: stored bit for bit, so it is not projected again).
+    pub fn set_spectrum(&mut self, u: [Vec<C64>; 3]) -> Result<(), String> {
+        let cells = self.n * self.n * self.n;
+        if u.iter().any(|c| c.len() != cells) {
+            return Err(format!(
+                "fluid spectrum has {} coefficients per component, the grid {}³ needs {cells}",
+                u[0].len(),
+                self.n
+            ));
+        }
+        self.u = u;
+        Ok(())
+    }
+
     /// Grid velocities (x-fastest).
     pub fn velocity(&self) -> [Vec<f64>; 3] {
         [

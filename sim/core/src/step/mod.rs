@@ -124,6 +124,11 @@ impl Stepper {
         self.fluid.as_deref()
     }
 
+    /// The fluid effect, mutable (a resume restores its state).
+    pub fn fluid_mut(&mut self) -> Option<&mut FluidEffect> {
+        self.fluid.as_deref_mut()
+    }
+
     /// Chooses the velocity the dashpots see (default: predicted full step).
     pub fn set_dashpot_velocity(&mut self, d: DashpotVelocity) {
         self.dashpot = d;

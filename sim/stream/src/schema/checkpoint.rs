@@ -2,11 +2,15 @@
 //! radius, mass, position, velocity, angular velocity, and the force and torque of the last
 //! evaluation, which velocity Verlet carries into the next step) and every contact's history.
 //! One table: `row = 0` rows are particles, `row = 1` rows are contacts (`id`, `id_j`,
-//! `hist_*`). The scene text, step and time are in the metadata.
+//! `hist_*`), and in a gas-solid run `row = 2` rows are the fluid's grid cells (the fluid's
+//! columns and metadata are in `checkpoint_fluid.rs`). The scene text, step and time are in the
+//! metadata.
 
+use super::checkpoint_fluid;
 use super::{arr_f64, batch, f64_field, f64s, meta, u32s, u64s, u8s, SchemaError};
 use arrow::array::{ArrayRef, RecordBatch, UInt32Array, UInt64Array, UInt8Array};
 use arrow::datatypes::{DataType, Field};
+use grains_core::fluid::effect::FluidState;
 use grains_core::step::PairHistory;
 use grains_core::{Particles, Vec3};
 use std::collections::HashMap;
@@ -33,14 +37,21 @@ pub struct Checkpoint {
     pub torque: Vec<Vec3>,
     /// Contact histories.
     pub history: Vec<PairHistory>,
+    /// The fluid effect's state (gas-solid runs).
+    pub fluid: Option<FluidState>,
 }
 
 /// Encodes a checkpoint.
 pub fn encode(c: &Checkpoint) -> Result<RecordBatch, SchemaError> {
     let p = &c.particles;
     let (n, h) = (p.len(), c.history.len());
-    let pad =
-        |v: Vec<f64>| -> Vec<f64> { v.into_iter().chain(std::iter::repeat_n(0.0, h)).collect() };
+    let cells = c.fluid.as_ref().map_or(0, |f| f.spectrum[0].len());
+    let tail = h + cells;
+    let pad = |v: Vec<f64>| -> Vec<f64> {
+        v.into_iter()
+            .chain(std::iter::repeat_n(0.0, tail))
+            .collect()
+    };
     let vcols = |name: &str, v: &[Vec3], out: &mut Vec<(Field, ArrayRef)>| {
         for (k, ax) in ["x", "y", "z"].into_iter().enumerate() {
             out.push((
@@ -51,14 +62,18 @@ pub fn encode(c: &Checkpoint) -> Result<RecordBatch, SchemaError> {
     };
     let mut rows = vec![0u8; n];
     rows.extend(std::iter::repeat_n(1u8, h));
+    rows.extend(std::iter::repeat_n(2u8, cells));
     let mut id = p.id.clone();
     id.extend(c.history.iter().map(|e| e.id_i));
+    id.extend(std::iter::repeat_n(0, cells));
     let mut id_j = vec![0u64; n];
     id_j.extend(c.history.iter().map(|e| e.id_j));
+    id_j.extend(std::iter::repeat_n(0, cells));
     let mut species = p.species.clone();
-    species.extend(std::iter::repeat_n(0, h));
+    species.extend(std::iter::repeat_n(0, tail));
     let mut touching = vec![0u8; n];
     touching.extend(c.history.iter().map(|e| e.touching as u8));
+    touching.extend(std::iter::repeat_n(0, cells));
     let mut cols: Vec<(Field, ArrayRef)> = vec![
         (
             Field::new("row", DataType::UInt8, false),
@@ -91,10 +106,14 @@ pub fn encode(c: &Checkpoint) -> Result<RecordBatch, SchemaError> {
     for (k, ax) in ["x", "y", "z"].into_iter().enumerate() {
         let v: Vec<f64> = std::iter::repeat_n(0.0, n)
             .chain(c.history.iter().map(|e| e.history[k]))
+            .chain(std::iter::repeat_n(0.0, cells))
             .collect();
         cols.push((f64_field(&format!("hist_{ax}")), arr_f64(v)));
     }
     let mut m = HashMap::new();
+    if let Some(f) = &c.fluid {
+        checkpoint_fluid::encode(f, n, h, &mut cols, &mut m);
+    }
     m.insert("grains.scene".into(), c.scene.clone());
     m.insert("grains.source_run".into(), c.run_id.clone());
     m.insert("grains.step".into(), c.step.to_string());
@@ -135,7 +154,9 @@ pub fn decode(b: &RecordBatch) -> Result<Checkpoint, SchemaError> {
     let mut p = Particles::with_capacity(rows.len());
     let (mut f, mut t, mut history) = (Vec::new(), Vec::new(), Vec::new());
     for k in 0..rows.len() {
-        if rows[k] == 0 {
+        if rows[k] == 2 {
+            continue;
+        } else if rows[k] == 0 {
             p.push(id[k], species[k], pos[k], radius[k], mass[k]);
             let last = p.len() - 1;
             p.vel[last] = vel[k];
@@ -160,6 +181,7 @@ pub fn decode(b: &RecordBatch) -> Result<Checkpoint, SchemaError> {
         time: meta(b, T, "grains.time")?
             .parse()
             .map_err(|_| bad("grains.time"))?,
+        fluid: checkpoint_fluid::decode(b, &rows)?,
         particles: p,
         force: f,
         torque: t,

@@ -3,6 +3,7 @@
 
 pub mod analysis;
 pub mod checkpoint;
+pub mod checkpoint_fluid;
 pub mod contacts;
 pub mod fluid;
 pub mod frame_hydro;
