@@ -210,6 +210,10 @@ pub struct SweepArgs {
     /// Space the values linearly even when both ends are positive.
     #[arg(long)]
     pub linear: bool,
+    /// Skip the non-cohesive reference run of a cohesive scene (ch4 eq. 4.4); ⟨ξ_y*⟩ is then
+    /// left empty.
+    #[arg(long)]
+    pub no_reference: bool,
     /// Output directory: sweep.csv, sweep.png and the analyzer tables.
     #[arg(long, default_value = "sweep")]
     pub out: PathBuf,

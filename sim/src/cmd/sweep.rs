@@ -216,6 +216,7 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         let diameter = b.table.get("D").or(b.table.get("l_ref")).unwrap_or(1.0);
         let tol_d = b.table.get("d0").map(|d0| d0 / diameter);
         let reference = match without_cohesion(&label, &text)? {
+            _ if a.no_reference => None,
             None => None,
             Some(rt) => Some(
                 match references
