@@ -144,8 +144,8 @@ pub fn find_clusters(pos: &[Vec3], radius: &[f64], domain: &PeriodicBox, tol: f6
                     queue.push_back(b);
                 } else {
                     let n = winding(ub - unwrapped[b], l, s);
-                    for k in 0..3 {
-                        c.wraps[k] |= n[k] != 0.0;
+                    for (w, nk) in c.wraps.iter_mut().zip(n) {
+                        *w |= nk != 0.0;
                     }
                 }
             }
