@@ -70,7 +70,9 @@ impl FrameBudget {
 
     /// Whether the frame published at `wall_time` is drawn.
     pub fn admit(&mut self, wall_time: f64) -> bool {
-        let ok = self.last.is_none_or(|l| wall_time - l >= self.period);
+        // Without a budget every frame is drawn, whatever the publication clock did (a wall
+        // clock set back between two frames must not drop one).
+        let ok = self.period == 0.0 || self.last.is_none_or(|l| wall_time - l >= self.period);
         if ok {
             self.last = Some(wall_time);
         } else {
@@ -92,6 +94,7 @@ mod tests {
         assert_eq!(b.skipped, 90);
         let mut all = FrameBudget::new(0.0);
         assert!((0..5).all(|_| all.admit(1.0)));
+        assert!(all.admit(0.5), "no budget: a clock set back drops nothing");
     }
 
     #[test]

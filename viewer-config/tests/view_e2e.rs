@@ -79,6 +79,7 @@ fn live_and_replayed_recordings_hold_the_run() {
     // and with every frame.
     let replay = d.join("replay.rrd");
     let every = d.join("every.rrd");
+    let mut every_printed = String::new();
     for (file, hz) in [(&replay, "10"), (&every, "0")] {
         let out = Command::new(bin("grains-view"))
             .arg("--from")
@@ -96,6 +97,7 @@ fn live_and_replayed_recordings_hold_the_run() {
         let printed = String::from_utf8_lossy(&out.stdout);
         // cooling-small: 20000 steps, a frame every 2000 steps.
         assert!(printed.contains("11 frames"), "{printed}");
+        every_printed = printed.into_owned();
     }
     assert!(std::fs::metadata(&live).unwrap().len() > 0);
 
@@ -109,7 +111,11 @@ fn live_and_replayed_recordings_hold_the_run() {
     // the frames the budget admitted (all of them unless the lossy subscription dropped one),
     // with the same values as the replay under the same budget.
     let ep = ent(&e, "/particles");
-    assert_eq!(ep.len(), 11, "frames drawn without a budget");
+    assert_eq!(
+        ep.len(),
+        11,
+        "frames drawn without a budget (grains-view said: {every_printed})"
+    );
     for (step, v) in &ep {
         assert_eq!(v[0].as_u64(), Some(N), "points at step {step}");
     }
