@@ -35,8 +35,9 @@ pub struct Options {
     /// contact times before is a re-collision, not counted in `collisions_new`.
     #[arg(long, default_value_t = 50.0)]
     pub recontact_window: f64,
-    /// temperature, gas_solid: frames in the steady-state (drag plateau) window (a window whose drift is within twice
-    /// its standard error marks the flow steady; averages start there), >= 4.
+    /// temperature, gas_solid: frames in the steady-state (drag plateau) window (a window whose
+    /// drift and curvature are each within twice their standard error marks the flow steady;
+    /// averages start there), >= 5.
     #[arg(long, default_value_t = 20)]
     pub steady_window: usize,
     /// anisotropy: also histogram the contact directions on the octahedron subdivided this

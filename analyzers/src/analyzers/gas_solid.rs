@@ -30,14 +30,14 @@ pub struct GasSolid {
 }
 
 impl GasSolid {
-    /// A new analyzer with a plateau window of `window` frames (≥ 4).
+    /// A new analyzer with a plateau window of `window` frames (≥ 5).
     pub fn new(window: usize) -> Result<Self, AnalyzerError> {
-        if window < 4 {
+        if window < 5 {
             return Err(AnalyzerError::Option {
                 analyzer: "gas_solid",
                 option: "steady-window",
                 value: window as f64,
-                allowed: ">= 4 frames".into(),
+                allowed: ">= 5 frames".into(),
             });
         }
         Ok(Self {

@@ -2,8 +2,9 @@
 //! v' = v − γ̇ (y − L_y/2) x̂ (ch4 §2.3), its components (velocity anisotropy T_xx, T_yy, T_zz,
 //! T_xy), T/(γ̇D)², Ha_T = Ha_γ̇ (γ̇D)²/T (ch4 §1.3), and a steady-state flag.
 //!
-//! Steady state: over the last `window` frames, the least-squares drift of T across the window
-//! is within twice its standard error (the window's drift is within its noise). From the first
+//! Steady state: over the last `window` frames, the least-squares drift and curvature of T
+//! across the window are each within twice their standard error (the window's drift is within
+//! its noise, and no transient rises and falls inside it). From the first
 //! steady frame on, the running mean of T/(γ̇D)² is reported, so averages start only when the
 //! flow is steady. Without shear the scales are NaN and T is the plain fluctuation temperature.
 
@@ -34,30 +35,30 @@ pub fn temperature_tensor(pos: &[Vec3], vel: &[Vec3], domain: &PeriodicBox) -> [
     t
 }
 
-/// True when the least-squares slope of `y` (equally spaced) times the window length is within
-/// twice its standard error.
+/// True when neither the least-squares slope nor the curvature of `y` (equally spaced) is
+/// significant: a quadratic fit in orthogonal polynomials whose linear and quadratic
+/// coefficients are each within twice their standard error. The curvature test rejects a
+/// transient that rises and falls inside the window (the burst of a melting start lattice),
+/// whose straight-line slope is small beside its scatter.
 pub fn is_steady(y: &[f64]) -> bool {
     let n = y.len();
-    if n < 4 {
+    if n < 5 {
         return false;
     }
     let nf = n as f64;
     let xm = (nf - 1.0) / 2.0;
+    let p1: Vec<f64> = (0..n).map(|i| i as f64 - xm).collect();
+    let s11: f64 = p1.iter().map(|x| x * x).sum();
+    let p2: Vec<f64> = p1.iter().map(|x| x * x - s11 / nf).collect();
+    let s22: f64 = p2.iter().map(|x| x * x).sum();
     let ym = y.iter().sum::<f64>() / nf;
-    let sxx: f64 = (0..n).map(|i| (i as f64 - xm).powi(2)).sum();
-    let sxy: f64 = y
-        .iter()
-        .enumerate()
-        .map(|(i, v)| (i as f64 - xm) * (v - ym))
+    let b = p1.iter().zip(y).map(|(x, v)| x * v).sum::<f64>() / s11;
+    let c = p2.iter().zip(y).map(|(x, v)| x * v).sum::<f64>() / s22;
+    let res: f64 = (0..n)
+        .map(|i| (y[i] - ym - b * p1[i] - c * p2[i]).powi(2))
         .sum();
-    let slope = sxy / sxx;
-    let res: f64 = y
-        .iter()
-        .enumerate()
-        .map(|(i, v)| (v - ym - slope * (i as f64 - xm)).powi(2))
-        .sum();
-    let se = (res / (nf - 2.0) / sxx).sqrt();
-    slope.abs() <= 2.0 * se
+    let var = res / (nf - 3.0);
+    b.abs() <= 2.0 * (var / s11).sqrt() && c.abs() <= 2.0 * (var / s22).sqrt()
 }
 
 /// The temperature analyzer.
@@ -73,14 +74,15 @@ pub struct Temperature {
 }
 
 impl Temperature {
-    /// A new analyzer with a steady-state window of `window` frames (≥ 4).
+    /// A new analyzer with a steady-state window of `window` frames (≥ 5: a quadratic fit and its
+    /// scatter).
     pub fn new(window: usize) -> Result<Self, AnalyzerError> {
-        if window < 4 {
+        if window < 5 {
             return Err(AnalyzerError::Option {
                 analyzer: "temperature",
                 option: "steady-window",
                 value: window as f64,
-                allowed: ">= 4 frames".into(),
+                allowed: ">= 5 frames".into(),
             });
         }
         Ok(Self {
@@ -212,5 +214,10 @@ mod tests {
             .collect();
         assert!(is_steady(&noise));
         assert!(!is_steady(&trend));
+        // A burst that rises and decays within the window: no net slope, strong curvature.
+        let hump: Vec<f64> = (0..20)
+            .map(|i| 1.0 + (std::f64::consts::PI * i as f64 / 19.0).sin() + 0.1 * rng.normal())
+            .collect();
+        assert!(!is_steady(&hump));
     }
 }
