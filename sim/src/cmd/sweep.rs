@@ -6,10 +6,10 @@
 //! 4.6). ⟨ξ_y*⟩ = 2(⟨ξ_y⟩ − ⟨ξ_y,0⟩)/L_y (ch4 eq. 4.4, §2.5) takes ⟨ξ_y,0⟩ from the equivalent
 //! non-cohesive run: the point's scene without `[effects.cohesion]`, run once per distinct
 //! reference, its clusters counted with the same contact tolerance (the cohesive point's d0).
-//! y is the gradient axis, the one that crosses the sliding boundary. Steady state is the temperature analyzer's verdict (a window whose
-//! drift is within its noise); the averages run from the first steady frame to the end (the
-//! second half of the run when it never settles, with an empty `steady_from_strain`), with the
-//! standard error of 5 blocks.
+//! y is the gradient axis, the one that crosses the sliding boundary. Steady state is the
+//! temperature analyzer's verdict (a window whose drift and curvature are within its noise); the
+//! averages run from the first steady frame to the end (the second half of the run when it never
+//! settles, with an empty `steady_from_strain`), with the standard error of 5 blocks.
 
 use crate::cli::SweepArgs;
 use crate::cmd::analyzed::{read_columns, AnalyzedRun};
