@@ -57,12 +57,16 @@ fn winding(r: Vec3, l: Vec3, s: f64) -> [f64; 3] {
     [((r.x - ny * s) / l.x).round(), ny, (r.z / l.z).round()]
 }
 
-/// Finds the clusters of particles at `pos` with radii `radius` in `domain`, a contact being a
-/// pair with r ≤ R_i + R_j + `tol`.
-pub fn find_clusters(pos: &[Vec3], radius: &[f64], domain: &PeriodicBox, tol: f64) -> ClusterStats {
-    let n = pos.len();
+/// Every pair (i < j, sorted) of particles at `pos` with radii `radius` in `domain` whose gap
+/// r − R_i − R_j is at most `gap`, with its minimum-image separation d = x_i − x_j.
+pub fn pairs_within(
+    pos: &[Vec3],
+    radius: &[f64],
+    domain: &PeriodicBox,
+    gap: f64,
+) -> Vec<(u32, u32, Vec3)> {
     let r_big = radius.iter().cloned().fold(0.0, f64::max);
-    let reach = 2.0 * r_big + tol;
+    let reach = 2.0 * r_big + gap;
     let mut pairs: Vec<(u32, u32, Vec3)> = fold_pairs_within(
         pos,
         domain,
@@ -70,7 +74,7 @@ pub fn find_clusters(pos: &[Vec3], radius: &[f64], domain: &PeriodicBox, tol: f6
         (
             Vec::new,
             |acc: &mut Vec<(u32, u32, Vec3)>, i, j, d: Vec3| {
-                if d.norm() <= radius[i] + radius[j] + tol {
+                if d.norm() <= radius[i] + radius[j] + gap {
                     acc.push((i as u32, j as u32, d));
                 }
             },
@@ -81,9 +85,21 @@ pub fn find_clusters(pos: &[Vec3], radius: &[f64], domain: &PeriodicBox, tol: f6
         ),
     );
     pairs.sort_by_key(|p| (p.0, p.1));
+    pairs
+}
+
+/// Finds the clusters of particles at `pos` with radii `radius` in `domain`, a contact being a
+/// pair with r ≤ R_i + R_j + `tol`.
+pub fn find_clusters(pos: &[Vec3], radius: &[f64], domain: &PeriodicBox, tol: f64) -> ClusterStats {
+    clusters_of(pos, &pairs_within(pos, radius, domain, tol), domain)
+}
+
+/// The clusters of the contact graph whose bonds are `pairs` (sorted, from [`pairs_within`]).
+pub fn clusters_of(pos: &[Vec3], pairs: &[(u32, u32, Vec3)], domain: &PeriodicBox) -> ClusterStats {
+    let n = pos.len();
     // Adjacency (CSR) with the bond vector d = x_i − x_j (minimum image) seen from i.
     let mut deg = vec![0u32; n + 1];
-    for &(i, j, _) in &pairs {
+    for &(i, j, _) in pairs {
         deg[i as usize + 1] += 1;
         deg[j as usize + 1] += 1;
     }
@@ -92,7 +108,7 @@ pub fn find_clusters(pos: &[Vec3], radius: &[f64], domain: &PeriodicBox, tol: f6
     }
     let mut fill = deg.clone();
     let mut adj = vec![(0u32, Vec3::zeros()); 2 * pairs.len()];
-    for &(i, j, d) in &pairs {
+    for &(i, j, d) in pairs {
         adj[fill[i as usize] as usize] = (j, d);
         fill[i as usize] += 1;
         adj[fill[j as usize] as usize] = (i, -d);
@@ -263,11 +279,24 @@ impl Analyzer for Clusters {
     fn compute(&mut self, ctx: &FrameCtx<'_>) -> Result<Vec<Output>, AnalyzerError> {
         let f = ctx.frame;
         let domain = ctx.domain();
-        let st = find_clusters(&f.pos, &f.radius, &domain, self.tol);
+        // One pair search serves the contact graph and the well (its cutoff is usually the
+        // longer reach); the contacts are the pairs within the tolerance.
+        let reach = self.well.map_or(self.tol, |w| w.x_cut.max(self.tol));
+        let pairs = pairs_within(&f.pos, &f.radius, &domain, reach);
         let phi_loc = self
             .well
-            .and_then(|w| local_potential(&f.pos, &f.radius, &domain, &w, self.r_eff_ref))
+            .and_then(|w| local_potential(&pairs, &f.radius, &w, self.r_eff_ref))
             .unwrap_or(f64::NAN);
+        let (r, tol) = (&f.radius, self.tol);
+        let contacts: Vec<(u32, u32, Vec3)> = if reach > tol {
+            pairs
+                .into_iter()
+                .filter(|&(i, j, d)| d.norm() <= r[i as usize] + r[j as usize] + tol)
+                .collect()
+        } else {
+            pairs
+        };
+        let st = clusters_of(&f.pos, &contacts, &domain);
         self.frames += 1;
         for k in 0..3 {
             self.percolated[k] += u64::from(st.percolates[k]);

@@ -6,9 +6,7 @@
 //! spheres, ch4 V15). Φ is the unshifted well, saturated at Φ_vdW in contact (the linear
 //! in-contact term is negligible, ch4 §2.6); polydisperse pairs weigh by a_r/a_r,ref.
 
-use grains_core::domain::PeriodicBox;
 use grains_core::effects::vdw_well::WellKind;
-use grains_core::neighbours::fold_pairs_within;
 use grains_core::Vec3;
 
 /// The well a run used, from its run/start constants.
@@ -34,41 +32,40 @@ impl Well {
     }
 }
 
-/// ⟨Φ_loc⟩/Φ_vdW of particles at `pos` with radii `radius`, the reference effective radius
-/// being `r_eff_ref` [m]. None for a well without depth (`none`).
+/// ⟨Φ_loc⟩/Φ_vdW of particles with radii `radius` from their `pairs` (i, j, separation) that
+/// reach at least to the well's cutoff (`clusters::pairs_within` with gap ≥ x_cut), the
+/// reference effective radius being `r_eff_ref` [m]. None for a well without depth (`none`).
 pub fn local_potential(
-    pos: &[Vec3],
+    pairs: &[(u32, u32, Vec3)],
     radius: &[f64],
-    domain: &PeriodicBox,
     well: &Well,
     r_eff_ref: f64,
 ) -> Option<f64> {
-    if well.kind == WellKind::None || pos.is_empty() {
+    if well.kind == WellKind::None || radius.is_empty() {
         return None;
     }
-    let r_big = radius.iter().cloned().fold(0.0, f64::max);
-    let reach = 2.0 * r_big + well.x_cut;
-    let sum = fold_pairs_within(
-        pos,
-        domain,
-        reach * (1.0 + 1e-12),
-        (
-            || 0.0,
-            |acc: &mut f64, i, j, d: Vec3| {
-                let (ri, rj) = (radius[i], radius[j]);
-                let gap = d.norm() - ri - rj;
-                *acc += well.ratio(gap, ri * rj / (ri + rj) / r_eff_ref);
-            },
-            |a, b| a + b,
-        ),
-    );
+    let sum: f64 = pairs
+        .iter()
+        .map(|&(i, j, d)| {
+            let (ri, rj) = (radius[i as usize], radius[j as usize]);
+            well.ratio(d.norm() - ri - rj, ri * rj / (ri + rj) / r_eff_ref)
+        })
+        .sum();
     // Each pair adds to both partners' sums.
-    Some(2.0 * sum / pos.len() as f64)
+    Some(2.0 * sum / radius.len() as f64)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analyzers::clusters::pairs_within;
+    use grains_core::domain::PeriodicBox;
+
+    /// ⟨Φ_loc⟩/Φ_vdW of monodisperse spheres of radius 0.5 (a_r,ref = 0.25) in the box `b`.
+    fn phi_loc(pos: &[Vec3], b: &PeriodicBox, w: &Well) -> Option<f64> {
+        let r = vec![0.5; pos.len()];
+        local_potential(&pairs_within(pos, &r, b, w.x_cut), &r, w, 0.25)
+    }
 
     fn offset(d0: f64, cutoff: f64) -> Well {
         Well {
@@ -92,15 +89,15 @@ mod tests {
             Vec3::new(1.0, 8.0, 1.0),
             Vec3::new(2.08, 8.0, 1.0),
         ];
-        let phi = local_potential(&pos, &[0.5; 6], &b, &w, 0.25).unwrap();
+        let phi = phi_loc(&pos, &b, &w).unwrap();
         let want = 2.0 * (1.0 + 1.0 + 1.0 / 9.0) / 6.0;
         assert!((phi - want).abs() < 1e-9, "{phi} vs {want}");
         // Beyond the cutoff (99 d0) nothing counts.
         let far = vec![Vec3::new(1.0, 1.0, 1.0), Vec3::new(2.995, 1.0, 1.0)];
-        assert_eq!(local_potential(&far, &[0.5; 2], &b, &w, 0.25), Some(0.0));
+        assert_eq!(phi_loc(&far, &b, &w), Some(0.0));
         // Across the periodic boundary the pair is found.
         let wrap = vec![Vec3::new(0.2, 3.0, 3.0), Vec3::new(9.2, 3.0, 3.0)];
-        let phi = local_potential(&wrap, &[0.5; 2], &b, &w, 0.25).unwrap();
+        let phi = phi_loc(&wrap, &b, &w).unwrap();
         assert!((phi - 1.0).abs() < 1e-9, "{phi}");
     }
 
@@ -113,6 +110,6 @@ mod tests {
             x_cut: 0.0,
         };
         let pos = vec![Vec3::new(1.0, 1.0, 1.0), Vec3::new(2.0, 1.0, 1.0)];
-        assert_eq!(local_potential(&pos, &[0.5; 2], &b, &w, 0.25), None);
+        assert_eq!(phi_loc(&pos, &b, &w), None);
     }
 }
