@@ -23,7 +23,7 @@ pub fn exec(args: ResumeArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(2));
         }
     };
-    let cp = match checkpoint::decode(&msg.batch) {
+    let mut cp = match checkpoint::decode(&msg.batch) {
         Ok(c) => c,
         Err(e) => {
             eprintln!("error: {}: {e}", args.from.display());
@@ -49,10 +49,10 @@ pub fn exec(args: ResumeArgs) -> anyhow::Result<ExitCode> {
     b.stepper.set_forces(cp.force.clone(), cp.torque.clone());
     // A gas-solid run continues with its fluid exactly as it was; a checkpoint without the
     // fluid's state (or one for another grid) would silently restart it, so it is refused.
-    match (b.stepper.fluid_mut(), &cp.fluid) {
+    match (b.stepper.fluid_mut(), cp.fluid.take()) {
         (None, None) => {}
         (Some(f), Some(state)) => {
-            if let Err(e) = f.restore(&b.world.particles, state.clone()) {
+            if let Err(e) = f.restore(&b.world.particles, state) {
                 eprintln!("error: {}: {e}", args.from.display());
                 return Ok(ExitCode::from(2));
             }
