@@ -210,6 +210,14 @@ pub struct SweepArgs {
     /// Space the values linearly even when both ends are positive.
     #[arg(long)]
     pub linear: bool,
+    /// Set a scene key for every point and the reference, KEY=VALUE (repeatable), e.g.
+    /// `--set shear.strain=6`; VALUE is read as TOML (a number, a quoted string, true/false).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Points run at once (each on its own pool of --threads / JOBS worker threads). Results are
+    /// the same as one at a time; needs the iox2 bus (zenoh runs would share one endpoint).
+    #[arg(long, default_value_t = 1)]
+    pub jobs: usize,
     /// Skip the non-cohesive reference run of a cohesive scene (ch4 eq. 4.4); ⟨ξ_y*⟩ is then
     /// left empty.
     #[arg(long)]

@@ -459,7 +459,12 @@ pub fn new_run_id(name: &str) -> String {
             }
         })
         .collect();
-    format!("{clean}-{secs}-{}", std::process::id())
+    // Runs started in the same second by one process (a sweep's `--jobs`) differ by a count.
+    static STARTED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    match STARTED.fetch_add(1, Ordering::Relaxed) {
+        0 => format!("{clean}-{secs}-{}", std::process::id()),
+        k => format!("{clean}-{secs}-{}-{k}", std::process::id()),
+    }
 }
 
 /// Opens the bus, starts the requested children, runs, and lets the children end: the common

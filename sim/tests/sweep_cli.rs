@@ -110,4 +110,21 @@ fn sweep_runs_every_point_and_collects_its_table() {
     assert_eq!(rows[0][at("xi_y0")], rows[1][at("xi_y0")]);
     let runs = std::fs::read_dir(d.join("out/tables")).unwrap().count();
     assert_eq!(runs, 3, "two points and one reference");
+
+    // Two points at once, with a key set for every run (the integer 2 goes into the float
+    // strain), give the same table to the last digit: each run is deterministic whatever runs
+    // beside it, and the reference is paired after all have ended.
+    let o = Command::new(env!("CARGO_BIN_EXE_grains"))
+        .arg("sweep")
+        .arg(&scene)
+        .args(["--param", "effects.cohesion.ha0=0.1..10:2", "--jobs", "2"])
+        .args(["--set", "shear.strain=2", "--out"])
+        .arg(d.join("jobs"))
+        .env("CI", "true")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let jobs = std::fs::read_to_string(d.join("jobs/sweep.csv")).unwrap();
+    assert_eq!(jobs, csv, "--jobs 2 against one at a time");
+    assert_eq!(std::fs::read_dir(d.join("jobs/tables")).unwrap().count(), 3);
 }

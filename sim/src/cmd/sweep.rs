@@ -10,6 +10,8 @@
 //! temperature analyzer's verdict (a window whose drift and curvature are within its noise); the
 //! averages run from the first steady frame to the end (the second half of the run when it never
 //! settles, with an empty `steady_from_strain`), with the standard error of 5 blocks.
+//! `--set KEY=VALUE` changes the scene for every run (e.g. a shorter strain); `--jobs J` runs J
+//! points at once, each on its own thread pool, with the same results as one at a time.
 
 use crate::cli::SweepArgs;
 use crate::cmd::analyzed::{read_columns, AnalyzedRun};
@@ -67,6 +69,17 @@ pub fn parse_param(s: &str, linear: bool) -> anyhow::Result<SweepParam> {
 /// The scene text with `key` set to `value`; the tables on the way must exist (the error names
 /// the file and the key).
 pub fn with_value(file: &str, text: &str, key: &str, value: f64) -> anyhow::Result<String> {
+    with_toml_value(file, text, key, toml::Value::Float(value))
+}
+
+/// [`with_value`] for any TOML value. Numbers follow the key's type in the scene: an integer key
+/// (a count) takes a whole float as an integer, a float key takes an integer as a float.
+pub fn with_toml_value(
+    file: &str,
+    text: &str,
+    key: &str,
+    value: toml::Value,
+) -> anyhow::Result<String> {
     let mut doc: toml::Table = text.parse().with_context(|| format!("{file}: not TOML"))?;
     let parts: Vec<&str> = key.split('.').collect();
     let (last, path) = parts.split_last().context("empty key")?;
@@ -82,13 +95,35 @@ pub fn with_value(file: &str, text: &str, key: &str, value: f64) -> anyhow::Resu
                 )
             })?;
     }
-    // Keep integer keys integer (counts), floats otherwise.
-    let v = match t.get(*last) {
-        Some(toml::Value::Integer(_)) if value.fract() == 0.0 => toml::Value::Integer(value as i64),
-        _ => toml::Value::Float(value),
+    let v = match (t.get(*last), value) {
+        (Some(toml::Value::Integer(_)), toml::Value::Float(x)) if x.fract() == 0.0 => {
+            toml::Value::Integer(x as i64)
+        }
+        (Some(toml::Value::Float(_)) | None, toml::Value::Integer(n)) => {
+            toml::Value::Float(n as f64)
+        }
+        (_, v) => v,
     };
     t.insert((*last).to_string(), v);
     Ok(toml::to_string(&doc)?)
+}
+
+/// Parses a `--set KEY=VALUE`; VALUE is TOML (a number, a quoted string, true/false).
+pub fn parse_set(s: &str) -> anyhow::Result<(String, toml::Value)> {
+    let bad = || anyhow::anyhow!("--set {s}: expected KEY=VALUE, e.g. shear.strain=6");
+    let (key, value) = s.split_once('=').ok_or_else(bad)?;
+    let key = key.trim();
+    if key.is_empty() {
+        return Err(bad());
+    }
+    let doc: toml::Table = format!("v = {}", value.trim()).parse().map_err(|_| {
+        anyhow::anyhow!(
+            "--set {s}: {} is not a TOML value (quote strings)",
+            value.trim()
+        )
+    })?;
+    let v = doc.get("v").cloned().ok_or_else(bad)?;
+    Ok((key.to_string(), v))
 }
 
 /// Mean and standard error (5 blocks) of `x` from index `from`.
@@ -198,10 +233,82 @@ struct Planned {
     reference: Option<usize>,
 }
 
+/// Runs `f` on every item, `jobs` at a time, each worker on its own rayon pool of
+/// max(1, T / jobs) threads (T the pool size of the caller, `--threads`). The results keep the
+/// order of `items`; the first error is returned once every started run has ended.
+fn run_jobs<I: Sync, R: Send>(
+    items: &[I],
+    jobs: usize,
+    f: impl Fn(&I) -> anyhow::Result<R> + Sync,
+) -> anyhow::Result<Vec<R>> {
+    if jobs <= 1 {
+        return items.iter().map(&f).collect();
+    }
+    let threads = (rayon::current_num_threads() / jobs).max(1);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<anyhow::Result<R>>>> =
+        items.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|s| -> anyhow::Result<()> {
+        let mut workers = Vec::new();
+        for _ in 0..jobs.min(items.len()) {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .context("building a worker pool for --jobs")?;
+            let (next, slots, f) = (&next, &slots, &f);
+            workers.push(s.spawn(move || loop {
+                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(item) = items.get(k) else { break };
+                let r = pool.install(|| f(item));
+                let failed = r.is_err();
+                if let Ok(mut slot) = slots[k].lock() {
+                    *slot = Some(r);
+                }
+                if failed {
+                    // Start nothing new after a failure; the runs under way finish.
+                    next.store(items.len(), std::sync::atomic::Ordering::Relaxed);
+                }
+            }));
+        }
+        for w in workers {
+            if w.join().is_err() {
+                bail!("a sweep worker panicked");
+            }
+        }
+        Ok(())
+    })?;
+    slots
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .ok()
+                .flatten()
+                .unwrap_or_else(|| Err(anyhow::anyhow!("not run: an earlier point failed")))
+        })
+        .collect()
+}
+
 /// `grains sweep`.
 pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
-    let base = super::load_scene(Some(&a.scene)).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut base = super::load_scene(Some(&a.scene)).map_err(|e| anyhow::anyhow!("{e}"))?;
     let p = parse_param(&a.param, a.linear)?;
+    if a.jobs == 0 {
+        bail!("--jobs 0: at least one point must run at a time");
+    }
+    if a.jobs > 1 && a.run.bus.bus.contains("zenoh") {
+        bail!(
+            "--jobs {} with --bus {}: runs at once need the iox2 bus (each zenoh run would listen on the same endpoint)",
+            a.jobs,
+            a.run.bus.bus
+        );
+    }
+    for s in &a.set {
+        let (key, value) = parse_set(s)?;
+        base.text = with_toml_value(&base.path, &base.text, &key, value)?;
+    }
+    if !a.set.is_empty() {
+        base.path = format!("{} ({})", base.path, a.set.join(", "));
+    }
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let tables = a.out.join("tables");
     // Every point, and its non-cohesive reference, is built (and validated) before the first
@@ -265,14 +372,28 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
                 }
             }
         };
-    let mut reference_xi = Vec::new();
-    for (_, tol_d, rs) in &references {
-        println!("\n-- non-cohesive reference for <xi_y*> (ch4 eq. 4.4)");
-        reference_xi.push(run_point(rs, *tol_d, f64::NAN)?.map(|pt| pt.cols[XI_Y]));
-    }
+    // The references run first (one at a time they finish before the points that need them;
+    // with --jobs the pairing happens after all runs).
+    let jobs: Vec<(&Scene, Option<f64>, f64)> = references
+        .iter()
+        .map(|(_, tol_d, rs)| (rs, *tol_d, f64::NAN))
+        .chain(planned.iter().map(|pl| (&pl.scene, pl.tol_d, pl.value)))
+        .collect();
+    let mut results = run_jobs(&jobs, a.jobs, |&(scene, tol_d, value)| {
+        if value.is_nan() {
+            println!("\n-- non-cohesive reference for <xi_y*> (ch4 eq. 4.4)");
+        }
+        run_point(scene, tol_d, value)
+    })?
+    .into_iter();
+    let reference_xi: Vec<Option<(f64, f64)>> = results
+        .by_ref()
+        .take(references.len())
+        .map(|pt| pt.map(|pt| pt.cols[XI_Y]))
+        .collect();
     let mut points = Vec::new();
-    for pl in &planned {
-        if let Some(mut pt) = run_point(&pl.scene, pl.tol_d, pl.value)? {
+    for (pl, pt) in planned.iter().zip(results) {
+        if let Some(mut pt) = pt {
             if let Some(Some((x0, se0))) = pl.reference.map(|r| reference_xi[r]) {
                 let (x, se) = pt.cols[XI_Y];
                 pt.xi_star = Some((
@@ -442,6 +563,25 @@ mod tests {
             e.contains("s.toml") && e.contains("[effects.friction]"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn set_reads_toml_values_and_keeps_the_key_type() {
+        let t = "[shear]\nstrain = 20.0\n[particles]\ncount = 500\n";
+        let (k, v) = parse_set("shear.strain=6").unwrap();
+        let s = with_toml_value("s.toml", t, &k, v).unwrap();
+        assert!(s.contains("strain = 6.0"), "{s}");
+        let (k, v) = parse_set("particles.count=800.0").unwrap();
+        assert!(with_toml_value("s.toml", t, &k, v)
+            .unwrap()
+            .contains("count = 800\n"));
+        let (k, v) = parse_set("shear.label = \"a b\"").unwrap();
+        assert!(with_toml_value("s.toml", t, &k, v)
+            .unwrap()
+            .contains("label = \"a b\""));
+        let e = parse_set("shear.label=a b").unwrap_err().to_string();
+        assert!(e.contains("not a TOML value"), "{e}");
+        assert!(parse_set("=3").is_err() && parse_set("strain").is_err());
     }
 
     #[test]
