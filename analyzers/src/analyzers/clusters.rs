@@ -406,6 +406,42 @@ mod tests {
     }
 
     #[test]
+    fn isotropic_dimers_give_a_quarter_diameter_per_contact() {
+        // ch4 V14: with monomers and isotropically oriented dimers only, <xi_i>/<Z> = D/4 on
+        // every axis (a dimer spans D|n_i|, ξ = D|n_i|/2, and <|n_i|> = 1/2). Dimers on every
+        // other site of a lattice 4 D apart never touch a neighbour; monomers fill the rest.
+        use grains_core::rng::Rng;
+        let (d, a, m) = (1.0, 4.0, 14);
+        let mut rng = Rng::new(11);
+        let mut pos = Vec::new();
+        let mut dimers = 0usize;
+        for k in 0..m * m * m {
+            let c = Vec3::new((k % m) as f64, ((k / m) % m) as f64, (k / (m * m)) as f64) * a
+                + Vec3::repeat(0.5 * a);
+            if k % 2 == 0 {
+                let n = Vec3::new(rng.normal(), rng.normal(), rng.normal()).normalize();
+                pos.push(c + n * (0.5 * d));
+                pos.push(c - n * (0.5 * d));
+                dimers += 1;
+            } else {
+                pos.push(c);
+            }
+        }
+        let st = find_clusters(&pos, &vec![0.5 * d; pos.len()], &cube(a * m as f64), 1e-9);
+        assert_eq!(st.count_of(2), dimers);
+        assert_eq!(st.contacts, dimers);
+        // The standard error of the mean of D|n_i|/2 over the dimers: sd(|n_i|) = sqrt(1/12).
+        let se = 0.5 * d * (1.0f64 / 12.0).sqrt() / (dimers as f64).sqrt();
+        for i in 0..3 {
+            let ratio = st.xi[i] / st.z_mean;
+            assert!(
+                (ratio - 0.25 * d).abs() < 4.0 * se,
+                "axis {i}: <xi>/<Z> = {ratio:.4} against D/4 (s.e. {se:.4})"
+            );
+        }
+    }
+
+    #[test]
     fn percolating_lattice_strand() {
         // 10 touching spheres spanning a box of side 10 along z: the strand closes on itself.
         let pos: Vec<Vec3> = (0..10)
