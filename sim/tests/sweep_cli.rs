@@ -1,5 +1,5 @@
-//! `grains sweep`: each point runs on the bus with the stress, temperature and clusters
-//! analyzers, the swept key reaches the resolved parameters (Ha_γ̇ equals the ha0 of the point),
+//! `grains sweep`: each point runs on the bus with the stress, temperature, clusters and
+//! anisotropy analyzers, the swept key reaches the resolved parameters (Ha_γ̇ equals the ha0 of the point),
 //! one non-cohesive reference run serves every point's ⟨ξ_y*⟩, and the table and figure are
 //! written; a key whose table the scene lacks is refused before anything runs.
 
@@ -105,6 +105,8 @@ fn sweep_runs_every_point_and_collects_its_table() {
             r[at("xi_y0")] > 0.0 && r[at("xi_star_y")].is_finite(),
             "{r:?}"
         );
+        // The fabric projection is bounded: |u_2^1/u_0^0| = √15 |F_xy| ≤ √15/2.
+        assert!(r[at("u21_over_u00")].abs() <= 0.5 * 15f64.sqrt(), "{r:?}");
     }
     // One reference for both points (cohesion is the only difference between them).
     assert_eq!(rows[0][at("xi_y0")], rows[1][at("xi_y0")]);

@@ -1,9 +1,9 @@
 //! `grains sweep SCENE --param KEY=LO..HI:N`: runs the scene at N values of one scene key
 //! (geometric spacing when both ends are positive, else linear; `--linear` forces linear), each
-//! on the bus with `grains-analyze stress,temperature,clusters` attached, and collects the
+//! on the bus with `grains-analyze stress,temperature,clusters,anisotropy` attached, and collects the
 //! steady-state averages into one table (CSV), printed, and a PNG: σ* and μ against Ha_γ̇ and
 //! against Ha_T (ch4 §2, Figs. 4.2–4.4), and ⟨ξ_y*⟩ and ⟨Φ_loc⟩/Φ_vdW against Ha_T (Figs. 4.5,
-//! 4.6). ⟨ξ_y*⟩ = 2(⟨ξ_y⟩ − ⟨ξ_y,0⟩)/L_y (ch4 eq. 4.4, §2.5) takes ⟨ξ_y,0⟩ from the equivalent
+//! 4.6), and the contact anisotropy u_2^1/u_0^0 against Ha_T (Fig. 4.8). ⟨ξ_y*⟩ = 2(⟨ξ_y⟩ − ⟨ξ_y,0⟩)/L_y (ch4 eq. 4.4, §2.5) takes ⟨ξ_y,0⟩ from the equivalent
 //! non-cohesive run: the point's scene without `[effects.cohesion]`, run once per distinct
 //! reference, its clusters counted with the same contact tolerance (the cohesive point's d0).
 //! y is the gradient axis, the one that crosses the sliding boundary. Steady state is the
@@ -160,7 +160,7 @@ struct Point {
     xi_star: Option<((f64, f64), (f64, f64))>,
 }
 
-const AVERAGED: [(&str, &str); 12] = [
+const AVERAGED: [(&str, &str); 13] = [
     ("stress", "sigma_star"),
     ("stress", "mu"),
     ("stress", "I"),
@@ -173,13 +173,16 @@ const AVERAGED: [(&str, &str); 12] = [
     ("clusters", "percolates_y"),
     ("stress", "tau_bagnold"),
     ("stress", "P_bagnold"),
+    ("anisotropy", "u21_over_u00"),
 ];
+/// The analyzers every point runs with.
+const ANALYZERS: &str = "stress,temperature,clusters,anisotropy";
 /// Index of ⟨ξ_y⟩ in [`AVERAGED`].
 const XI_Y: usize = 7;
 
 fn collect(dir: &std::path::Path, value: f64) -> anyhow::Result<Point> {
-    let tables: HashMap<&str, HashMap<String, Vec<f64>>> = ["stress", "temperature", "clusters"]
-        .into_iter()
+    let tables: HashMap<&str, HashMap<String, Vec<f64>>> = ANALYZERS
+        .split(',')
         .map(|t| Ok((t, read_columns(&dir.join(format!("analysis_{t}.arrow")))?)))
         .collect::<anyhow::Result<_>>()?;
     let te = &tables["temperature"];
@@ -357,7 +360,7 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
                 .unwrap_or_default();
             let runner = AnalyzedRun {
                 args: &a.run,
-                analyzers: "stress,temperature,clusters",
+                analyzers: ANALYZERS,
                 options: &options,
                 tables: &tables,
                 stop: stop.clone(),
@@ -413,7 +416,7 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
     }
     csv.push_str(",xi_y0,xi_y0_se,xi_star_y,xi_star_y_se\n");
     println!(
-        "\n{:>12} {:>10} {:>8} {:>22} {:>22} {:>10} {:>10} {:>7} {:>20} {:>8} {:>6} {:>20} {:>20}",
+        "\n{:>12} {:>10} {:>8} {:>22} {:>22} {:>10} {:>10} {:>7} {:>20} {:>8} {:>6} {:>20} {:>20} {:>20}",
         p.key,
         "Ha_gamma",
         "steady@",
@@ -426,7 +429,8 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         "Phi_loc",
         "perc_y",
         "tau/(rho D^2 g^2)",
-        "P/(rho D^2 g^2)"
+        "P/(rho D^2 g^2)",
+        "u21/u00"
     );
     for pt in &points {
         let _ = write!(
@@ -445,7 +449,7 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         let _ = writeln!(csv, ",{x0:e},{se0:e},{xs:e},{xs_se:e}");
         let c = &pt.cols;
         println!(
-            "{:>12.4e} {:>10.4e} {:>8} {:>12.4e} ± {:<8.2e} {:>12.4e} ± {:<8.2e} {:>10.4e} {:>10.4e} {:>7.3} {:>10.3e} ± {:<7.1e} {:>8.3} {:>6.2} {:>10.4e} ± {:<7.1e} {:>10.4e} ± {:<7.1e}",
+            "{:>12.4e} {:>10.4e} {:>8} {:>12.4e} ± {:<8.2e} {:>12.4e} ± {:<8.2e} {:>10.4e} {:>10.4e} {:>7.3} {:>10.3e} ± {:<7.1e} {:>8.3} {:>6.2} {:>10.4e} ± {:<7.1e} {:>10.4e} ± {:<7.1e} {:>10.3e} ± {:<7.1e}",
             pt.value,
             pt.ha_gamma,
             pt.steady_from.map_or("never".into(), |s| format!("{s:.2}")),
@@ -463,7 +467,9 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
             c[10].0,
             c[10].1,
             c[11].0,
-            c[11].1
+            c[11].1,
+            c[12].0,
+            c[12].1
         );
         if pt.steady_from.is_none() {
             println!("             (never steady: averaged over the second half; lengthen [shear] strain)");
@@ -520,6 +526,22 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
                     ),
                     series(&|pt| pt.cols[5].0, &|pt| pt.cols[8].0, "⟨Φ_loc⟩/Φ_vdW", 2),
                 ],
+            },
+            Panel {
+                title: "contact anisotropy u_2^1/u_0^0 = −√15 F_xy against Ha_T".into(),
+                x_label: "Ha_T".into(),
+                y_label: "u_2^1/u_0^0".into(),
+                log: (true, false),
+                series: vec![Series {
+                    name: "u_2^1/u_0^0".into(),
+                    points: points
+                        .iter()
+                        .map(|pt| (pt.cols[5].0, pt.cols[12].0))
+                        .filter(|(x, y)| x.is_finite() && y.is_finite() && *x > 0.0)
+                        .collect(),
+                    mark: Mark::Points,
+                    colour: 1,
+                }],
             },
         ],
     )?;
