@@ -26,6 +26,11 @@ struct Events {
     on: bool,
     list: Vec<contacts::Event>,
     began: u64,
+    /// Largest normal speed at the start of a contact [m/s], and its step.
+    max_impact: (f64, u64),
+    /// The same over the second half of the run (from step `late_from`).
+    max_impact_late: f64,
+    late_from: u64,
 }
 
 impl StepSink for Events {
@@ -34,6 +39,15 @@ impl StepSink for Events {
     }
     fn contact(&mut self, step: u64, e: &ContactEvent) {
         self.began += e.began as u64;
+        if e.began {
+            let v = e.v_n.abs();
+            if v > self.max_impact.0 {
+                self.max_impact = (v, step);
+            }
+            if step >= self.late_from {
+                self.max_impact_late = self.max_impact_late.max(v);
+            }
+        }
         self.list.push(contacts::Event {
             step,
             began: e.began,
@@ -140,6 +154,7 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
 
     let mut sink = Events {
         on: true,
+        late_from: step0 + o.steps / 2,
         ..Default::default()
     };
     let bar = if crate::cmd::interactive() {
@@ -286,6 +301,22 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
             format!(": {message}")
         }
     );
+    if let Some(w) = impact_warning(&b.table, sink.max_impact.0) {
+        // A start-up transient (a melting lattice) is told apart from the flow itself.
+        let late = impact_warning(&b.table, sink.max_impact_late).map_or(
+            "the second half of the run stayed within it".to_string(),
+            |_| {
+                format!(
+                    "in the second half of the run up to {:.3e} m/s",
+                    sink.max_impact_late
+                )
+            },
+        );
+        println!(
+            "warning: {w} (fastest at step {}; {late})",
+            sink.max_impact.1
+        );
+    }
     println!(
         "energy E/E0 = {:.6}, collisions per particle {:.3}",
         e1 / e0,
@@ -444,6 +475,27 @@ pub fn stop_flag() -> Arc<AtomicBool> {
     f
 }
 
+/// The check after a run that its impacts stayed within the speed the time step was resolved
+/// for (ch2 §5.8: the well step is t̃_a,fit d0/(n |v_f|max), so a faster free approach crosses
+/// the well in proportionally fewer steps). `v_c` is the largest normal speed at the start of a
+/// contact; its free speed follows from v_c² = v_f² + (v_c,max² − v_f,max²) (ch2 eq. 2.4).
+/// None without a well, or when every impact was within v_c,max.
+pub fn impact_warning(table: &grains_core::scene::ResolvedTable, v_c: f64) -> Option<String> {
+    let (vf_max, vc_max) = (table.get("v_f_max")?, table.get("v_c_max")?);
+    let steps = table.get("steps_per_well")?;
+    if v_c.is_nan() || v_c <= vc_max {
+        return None;
+    }
+    let vf = (v_c * v_c - (vc_max * vc_max - vf_max * vf_max))
+        .max(0.0)
+        .sqrt();
+    Some(format!(
+        "impacts reached {v_c:.3e} m/s at contact (free approach {vf:.3e} m/s, {:.2} x the v_f_max = {vf_max:.3e} m/s the time step was set for, ch2 §5.8): the fastest crossed the well in about {:.0} steps instead of {steps:.0}; set [reference] max_speed = {vf:.2e} to resolve them",
+        vf / vf_max,
+        steps * vf_max / vf.max(vf_max)
+    ))
+}
+
 /// A run id from the scene name, the time and the process id.
 pub fn new_run_id(name: &str) -> String {
     let secs = std::time::SystemTime::now()
@@ -503,4 +555,40 @@ pub fn publish_and_run(
     let status = run(b, &mut out, &opts)?;
     kids.finish();
     Ok(std::process::ExitCode::from(status.exit_code()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::impact_warning;
+    use grains_core::effects::Resolved;
+    use grains_core::scene::ResolvedTable;
+
+    #[test]
+    fn impacts_beyond_the_resolved_speed_are_reported() {
+        // v_f,max = 2, v_c,max = sqrt(4 + 5) = 3: a contact at 5 m/s came from a free approach of
+        // sqrt(25 - 5) = 4.47 m/s, so the well was crossed in 100 * 2 / 4.47 = 45 steps.
+        let rows = [
+            ("v_f_max", 2.0),
+            ("v_c_max", 3.0),
+            ("steps_per_well", 100.0),
+        ]
+        .map(|(n, v)| Resolved::new(n, v, "m/s", "ch2 §5.8"))
+        .to_vec();
+        let t = ResolvedTable {
+            rows: rows.clone(),
+            warnings: Vec::new(),
+        };
+        assert_eq!(impact_warning(&t, 2.9), None);
+        let w = impact_warning(&t, 5.0).unwrap();
+        assert!(w.contains("4.472e0") && w.contains("about 45 steps"), "{w}");
+        let dry = ResolvedTable {
+            rows: rows[..2].to_vec(),
+            warnings: Vec::new(),
+        };
+        assert_eq!(
+            impact_warning(&dry, 5.0),
+            None,
+            "no well, nothing to resolve"
+        );
+    }
 }

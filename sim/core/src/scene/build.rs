@@ -717,6 +717,10 @@ fn resolved_table(
     if let Some(sw) = ts.steps_per_well {
         rows.push(Resolved::new("steps_per_well", sw, "-", "ch2 §5.8"));
     }
+    // The contact speed of the fastest free approach the step is set for (ch2 eq. 2.4): the
+    // run compares its impacts with it (runner's end-of-run check).
+    let v_c_max = (v_max * v_max + 2.0 * s.well_depth / m.m_eff).sqrt();
+    rows.push(Resolved::new("v_c_max", v_c_max, "m/s", "ch2 eq. 2.4"));
     let mut warnings = Vec::new();
     if let Some(w) = &ts.warning {
         warnings.push(w.clone());
@@ -745,7 +749,6 @@ fn resolved_table(
         ));
     }
     // ch2 §5.1 rule of thumb: overlaps below 1 % of l_ref. Elastic estimate at the largest speed.
-    let v_c_max = (v_max * v_max + 2.0 * s.well_depth / m.m_eff).sqrt();
     let xi_max = if s.q == 1.0 {
         v_c_max * (m.m_eff / s.k_n).sqrt()
     } else {
