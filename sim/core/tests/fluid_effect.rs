@@ -1,6 +1,6 @@
 //! The fluid as an effect of the particle step (ch8-9 §3), through the scene path: momentum
-//! exchange between the phases, the Stokes terminal velocity with the carried weight, and the
-//! mean-slip drive.
+//! exchange between the phases, the Stokes terminal velocity with the carried weight, the
+//! mean-slip drive, and the coupling filter (momentum and the fluid's energy budget).
 
 use grains_core::scene::Scene;
 use grains_core::state::Vec3;
@@ -40,10 +40,10 @@ re_t = 3.0
 steps = 4000
 "#;
 
-#[test]
-fn fluid_and_particles_exchange_momentum_to_round_off() {
-    // A light fluid (ρ_s/ρ_f = 10) so the exchange is large; inelastic collisions.
-    let mut b = build(GAS);
+/// Drift of P_p + P_f + owed impulses + F_n Δt/2 over 4000 steps of `text`, against Σm|v|, and
+/// the largest fluid momentum on the way: (drift, scale, exchanged, fluid steps).
+fn momentum_drift(text: &str) -> (f64, f64, f64, u64) {
+    let mut b = build(text);
     b.stepper.ensure_primed(&b.world);
     let dt = b.stepper.dt;
     let drag_sum = |b: &grains_core::scene::Built| -> Vec3 {
@@ -71,6 +71,13 @@ fn fluid_and_particles_exchange_momentum_to_round_off() {
     }
     let drift = (total(&b) - p0).norm();
     let steps = b.stepper.fluid().unwrap().counters().fluid_steps;
+    (drift, scale, exchanged, steps)
+}
+
+#[test]
+fn fluid_and_particles_exchange_momentum_to_round_off() {
+    // A light fluid (ρ_s/ρ_f = 10) so the exchange is large; inelastic collisions.
+    let (drift, scale, exchanged, steps) = momentum_drift(GAS);
     println!(
         "momentum drift {drift:.3e} of Σm|v| = {scale:.3e}; largest fluid momentum {exchanged:.3e}; {steps} fluid steps"
     );
@@ -163,4 +170,52 @@ fn the_drive_holds_the_mean_slip_at_its_target() {
         total.abs() < 1e-3 * m * w_target,
         "total momentum {total:e}"
     );
+}
+
+/// Fluid energy change against the work of the drag reaction minus viscous dissipation, over
+/// `steps` particle steps of `text` [J]: (ΔE_f, W_f − D_visc, W_f).
+fn fluid_budget(text: &str, steps: usize) -> (f64, f64, f64) {
+    let mut b = build(text);
+    b.stepper.ensure_primed(&b.world);
+    let f = b.stepper.fluid().expect("fluid");
+    let (e0, c0) = (f.energy(), *f.counters());
+    for _ in 0..steps {
+        b.stepper.step(&mut b.world, &mut ()).expect("stable");
+    }
+    let f = b.stepper.fluid().expect("fluid");
+    let c = f.counters();
+    let work = c.drag_on_fluid - c0.drag_on_fluid;
+    (f.energy() - e0, work - (c.viscous - c0.viscous), work)
+}
+
+#[test]
+fn a_filtered_coupling_keeps_momentum_and_closes_the_fluid_energy_budget() {
+    // The same gas with a Gaussian filter of width 3 D between the phases (ch8-9 §7 knob): the
+    // forcing is filtered with the kernel the particles see the fluid through, so the work the
+    // reaction does on the fluid is what the counters book from the filtered velocity.
+    let filtered = GAS.replace("re_t = 3.0", "re_t = 3.0\nfilter_width = 3.0");
+    let table = build(&filtered).table;
+    assert_eq!(table.get("filter_width/D"), Some(3.0));
+    assert_eq!(table.get("correction"), Some(0.0));
+    for (name, text) in [("unfiltered", GAS), ("filtered", filtered.as_str())] {
+        let (de, booked, work) = fluid_budget(text, 2000);
+        println!("{name}: dE_f {de:.6e}, W_f - D_visc {booked:.6e}, W_f {work:.6e}");
+        assert!(work > 0.0, "{name}: the drag did no work on the fluid");
+        assert!(
+            (de - booked).abs() < 2e-3 * work,
+            "{name}: fluid budget off by {:.3e} of the work",
+            (de - booked).abs() / work
+        );
+    }
+    let (drift, scale, exchanged, _) = momentum_drift(&filtered);
+    println!(
+        "filtered: momentum drift {drift:.3e} of {scale:.3e}, fluid momentum up to {exchanged:.3e}"
+    );
+    assert!(
+        exchanged > 1e-3 * scale && drift < 1e-12 * scale,
+        "drift {drift:e}"
+    );
+    // The filter changes what the particles see.
+    let (a, b) = (fluid_budget(GAS, 400).2, fluid_budget(&filtered, 400).2);
+    assert!((a - b).abs() > 1e-3 * a, "work {a:e} vs {b:e}");
 }

@@ -11,6 +11,9 @@
 //! momentum the particles lost, to round-off (the fluid step is chosen by its CFL and coupling
 //! limits, ch8-9 §7; the particle step by the contacts).
 //!
+//! With a coupling filter (`filter_width`, ch8-9 §7) the drag sees the Gaussian-filtered fluid
+//! velocity and the reaction is filtered with the same kernel ([`SpectralFluid::set_filter`]).
+//!
 //! A mean-slip drive (SGSF, ch8-9 §1.4) applies a uniform acceleration g(t) to the particles and
 //! the opposite total force to the fluid (the mean pressure gradient), so the total momentum
 //! stays fixed; g is set every step from the exact mean-momentum balance so that the mean slip
@@ -99,6 +102,8 @@ pub struct FluidEffect {
     drive: Option<SlipDrive>,
     body: Option<Vec3>,
     u: [Vec<f64>; 3],
+    /// The filtered velocity the particles see, when the fluid has a coupling filter.
+    seen: Option<[Vec<f64>; 3]>,
     phi: Vec<f64>,
     drag: Vec<Vec3>,
     impulse: Vec<Vec3>,
@@ -126,6 +131,7 @@ impl FluidEffect {
         body: Option<Vec3>,
     ) -> Self {
         let u = fluid.velocity();
+        let seen = fluid.filtered_velocity();
         Self {
             fluid,
             rho_f,
@@ -138,6 +144,7 @@ impl FluidEffect {
             drive,
             body,
             u,
+            seen,
             phi: Vec::new(),
             drag: Vec::new(),
             impulse: Vec::new(),
@@ -176,7 +183,8 @@ impl FluidEffect {
             self.refresh_fraction(p);
         }
         let (n, h) = (self.fluid.n(), self.h());
-        let (u, phi_grid, mobility) = (&self.u, &self.phi, self.mobility.as_ref());
+        let u = self.seen.as_ref().unwrap_or(&self.u);
+        let (phi_grid, mobility) = (&self.phi, self.mobility.as_ref());
         let (closure, rho_f, nu, mean_phi) =
             (self.closure, self.rho_f, self.fluid.nu, self.mean_phi);
         let local = self.fraction == FractionSource::Local;
@@ -285,10 +293,15 @@ impl FluidEffect {
         }
         let visc = |s: &SpectralFluid| self.rho_f * s.nu * s.enstrophy() * l * l * l;
         let before = visc(&self.fluid);
-        let u_before = std::mem::take(&mut self.u);
+        let u_before = match self.seen.take() {
+            Some(seen) => seen,
+            None => std::mem::take(&mut self.u),
+        };
         self.fluid.step_forced(dt_f, &f);
         let after = visc(&self.fluid);
         self.u = self.fluid.velocity();
+        self.seen = self.fluid.filtered_velocity();
+        let u_after = self.coupling_field();
         // The work of the spread reaction on the fluid over its step, trapezoid in time: the
         // spread and the interpolation are adjoint, and the parts of the force the projection
         // and the dealiasing remove do no work on the divergence-free, dealiased field.
@@ -297,7 +310,7 @@ impl FluidEffect {
             .iter()
             .zip(&self.impulse)
             .map(|(x, j)| {
-                let u = 0.5 * (interpolate(&u_before, x, n, h) + interpolate(&self.u, x, n, h));
+                let u = 0.5 * (interpolate(&u_before, x, n, h) + interpolate(u_after, x, n, h));
                 -j.dot(&u)
             })
             .sum();
@@ -348,6 +361,7 @@ impl FluidEffect {
         }
         self.fluid.set_spectrum(s.spectrum)?;
         self.u = self.fluid.velocity();
+        self.seen = self.fluid.filtered_velocity();
         // The totals (Σ volume, Σ mass) do not depend on the positions; the local fraction is
         // that of the last fluid step, restored below, not that of the present positions.
         self.drag = vec![Vec3::zeros(); p.len()];
@@ -371,6 +385,12 @@ impl FluidEffect {
     /// Fluid velocity on the grid at the last fluid step, x-fastest [m/s].
     pub fn velocity(&self) -> &[Vec<f64>; 3] {
         &self.u
+    }
+
+    /// The grid velocity the drag sees: the coupling-filtered field when the scene sets
+    /// `filter_width`, else [`Self::velocity`].
+    pub fn coupling_field(&self) -> &[Vec<f64>; 3] {
+        self.seen.as_ref().unwrap_or(&self.u)
     }
 
     /// Mean fluid velocity ⟨u⟩ over the box [m/s].
@@ -417,8 +437,10 @@ impl FluidEffect {
     /// Heap memory of the fluid effect [bytes].
     pub fn heap_bytes(&self) -> usize {
         let cells = self.u[0].len();
-        // Spectral state (3 complex) + physical copy (3) + scratch of one step (about 12 complex).
-        cells * (3 * 16 + 3 * 8 + 12 * 16)
+        // Spectral state (3 complex) + physical copy (3, and 3 filtered) + scratch of one step
+        // (about 12 complex).
+        let copies = if self.seen.is_some() { 6 } else { 3 };
+        cells * (3 * 16 + copies * 8 + 12 * 16)
             + self.phi.capacity() * 8
             + (self.drag.capacity() + self.impulse.capacity()) * 24
     }

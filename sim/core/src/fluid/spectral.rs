@@ -19,6 +19,8 @@ pub struct SpectralFluid {
     k: [Vec<f64>; 3],
     k2: Vec<f64>,
     keep: Vec<bool>,
+    /// Gain G(k) of the coupling filter per mode (None: no filter).
+    gain: Option<Vec<f64>>,
 }
 
 /// Wavenumber of index j on an n-point axis of length l (Nyquist mode set to 0).
@@ -74,6 +76,7 @@ impl SpectralFluid {
             k2,
             keep,
             plan,
+            gain: None,
         };
         let mut u = std::mem::take(&mut f.u);
         f.project(&mut u);
@@ -143,6 +146,31 @@ impl SpectralFluid {
         Ok(())
     }
 
+    /// Sets the Gaussian filter of width `width` [m] between the fluid and the particles,
+    /// G(k) = exp(−k²Δ²/24) (the LES convention: a Gaussian kernel of variance Δ²/12). The
+    /// particles then see [`Self::filtered_velocity`] and the forcing of [`Self::step_forced`]
+    /// is filtered with the same G: the filter is its own adjoint, so the work the reaction does
+    /// on the fluid is the work of the drag on the filtered velocity, and G(0) = 1 keeps the
+    /// momentum exchange exact. `width` = 0 removes the filter.
+    pub fn set_filter(&mut self, width: f64) {
+        self.gain = (width > 0.0).then(|| {
+            self.k2
+                .iter()
+                .map(|k2| (-k2 * width * width / 24.0).exp())
+                .collect()
+        });
+    }
+
+    /// The grid velocity the particles see: filtered by [`Self::set_filter`], None without a
+    /// filter (then it is [`Self::velocity`]).
+    pub fn filtered_velocity(&self) -> Option<[Vec<f64>; 3]> {
+        let g = self.gain.as_ref()?;
+        Some(std::array::from_fn(|a| {
+            let h: Vec<C64> = self.u[a].iter().zip(g).map(|(c, g)| c.scale(*g)).collect();
+            self.to_grid(&h)
+        }))
+    }
+
     /// Grid velocities (x-fastest).
     pub fn velocity(&self) -> [Vec<f64>; 3] {
         [
@@ -192,6 +220,11 @@ impl SpectralFluid {
         let mut fh: [Vec<C64>; 3] = std::array::from_fn(|a| {
             let mut g: Vec<C64> = f[a].iter().map(|&x| C64::new(x, 0.0)).collect();
             fft3(&self.plan, &mut g, false);
+            if let Some(gain) = &self.gain {
+                for (v, g) in g.iter_mut().zip(gain) {
+                    *v = v.scale(*g);
+                }
+            }
             g
         });
         self.project(&mut fh);
@@ -288,6 +321,40 @@ mod tests {
             }
         }
         u
+    }
+
+    #[test]
+    fn the_coupling_filter_damps_a_mode_by_its_gain_and_keeps_the_mean() {
+        // u = (1 + sin 2x) ŷ in the 2π box: the k = 2 mode is filtered by exp(−4Δ²/24), the
+        // mean (k = 0) passes; a uniform force changes the mean velocity as without a filter.
+        let (n, w) = (16, 0.9);
+        let mut f = SpectralFluid::new(
+            n,
+            2.0 * PI,
+            0.1,
+            grid(n, |x, _, _| [0.0, 1.0 + (2.0 * x).sin(), 0.0]),
+        );
+        assert!(f.filtered_velocity().is_none());
+        f.set_filter(w);
+        let g = f.filtered_velocity().unwrap();
+        let gain = (-4.0 * w * w / 24.0).exp();
+        for i in 0..n * n * n {
+            let x = (i % n) as f64 * 2.0 * PI / n as f64;
+            assert!((g[1][i] - (1.0 + gain * (2.0 * x).sin())).abs() < 1e-12);
+        }
+        let mean = |f: &SpectralFluid| f.spectrum()[0][0].re / (n * n * n) as f64;
+        let push = [
+            vec![0.5; n * n * n],
+            vec![0.0; n * n * n],
+            vec![0.0; n * n * n],
+        ];
+        let before = mean(&f);
+        f.step_forced(0.1, &push);
+        assert!(
+            (mean(&f) - before - 0.05).abs() < 1e-12,
+            "{}",
+            mean(&f) - before
+        );
     }
 
     #[test]

@@ -34,6 +34,9 @@ struct FluidSpec {
     closure: Option<Closure>,
     /// Undisturbed-velocity correction of the point particle (default true).
     correction: Option<bool>,
+    /// Width Δ [m] of the Gaussian filter between fluid and particles, G(k) = exp(−k²Δ²/24),
+    /// in (0, L/2] (default none: the drag sees the grid velocity at the particle).
+    filter_width: Option<f64>,
     /// Solid fraction the closure sees: mean (default) or local.
     fraction: Option<FractionSource>,
     /// Courant number of the fluid step against the largest expected speed, in (0, 1]
@@ -240,7 +243,32 @@ impl Scene {
         // only there.
         let mobility = SelfMobility::new(n, l.x, rho_f, nu);
         let c_m = beta * mobility.peak();
+        let filter = match spec.filter_width {
+            None => None,
+            Some(w) if w > 0.0 && w <= 0.5 * l.x => Some(w),
+            Some(w) => {
+                return Err(self.err(
+                    S,
+                    Some("filter_width"),
+                    format!(
+                        "{w} is out of range; allowed: 0 < filter_width <= L/2 = {}",
+                        0.5 * l.x
+                    ),
+                ))
+            }
+        };
         let mobility = match spec.correction {
+            // The correction's self-mobility is that of the unfiltered trilinear kernel; a
+            // filter wider than the cell already takes most of the particle's own disturbance
+            // out of the velocity it sees.
+            Some(true) if filter.is_some() => {
+                return Err(self.err(
+                    S,
+                    Some("correction"),
+                    "the undisturbed-velocity correction assumes the unfiltered coupling; allowed: correction = false with filter_width",
+                ))
+            }
+            None | Some(false) if filter.is_some() => None,
             Some(true) if c_m > 0.5 => {
                 return Err(self.err(
                     S,
@@ -262,7 +290,10 @@ impl Scene {
             None => Some(mobility),
         };
         let z = vec![0.0; n * n * n];
-        let fluid = SpectralFluid::new(n, l.x, nu, [z.clone(), z.clone(), z]);
+        let mut fluid = SpectralFluid::new(n, l.x, nu, [z.clone(), z.clone(), z]);
+        if let Some(w) = filter {
+            fluid.set_filter(w);
+        }
         let correction = mobility.is_some();
         let effect = FluidEffect::new(
             fluid,
@@ -286,6 +317,12 @@ impl Scene {
             Resolved::new("fluid_substeps", substeps as f64, "-", "ch8-9 §7"),
             Resolved::new("F_drag", closure.f(re_m, phi), "-", "ch8-9 §3.2"),
             Resolved::new("c_M", c_m, "-", "ch8-9 §3"),
+            Resolved::new(
+                "filter_width/D",
+                filter.map_or(0.0, |w| w / diam),
+                "-",
+                "ch8-9 §7",
+            ),
             Resolved::new(
                 "correction",
                 f64::from(u8::from(correction)),
