@@ -99,7 +99,7 @@ pub fn with_toml_value(
         (Some(toml::Value::Integer(_)), toml::Value::Float(x)) if x.fract() == 0.0 => {
             toml::Value::Integer(x as i64)
         }
-        (Some(toml::Value::Float(_)) | None, toml::Value::Integer(n)) => {
+        (Some(toml::Value::Float(_)), toml::Value::Integer(n)) => {
             toml::Value::Float(n as f64)
         }
         (_, v) => v,
