@@ -99,9 +99,7 @@ pub fn with_toml_value(
         (Some(toml::Value::Integer(_)), toml::Value::Float(x)) if x.fract() == 0.0 => {
             toml::Value::Integer(x as i64)
         }
-        (Some(toml::Value::Float(_)), toml::Value::Integer(n)) => {
-            toml::Value::Float(n as f64)
-        }
+        (Some(toml::Value::Float(_)), toml::Value::Integer(n)) => toml::Value::Float(n as f64),
         (_, v) => v,
     };
     t.insert((*last).to_string(), v);
@@ -604,6 +602,27 @@ mod tests {
         let e = parse_set("shear.label=a b").unwrap_err().to_string();
         assert!(e.contains("not a TOML value"), "{e}");
         assert!(parse_set("=3").is_err() && parse_set("strain").is_err());
+    }
+
+    #[test]
+    fn jobs_keep_the_order_and_report_the_failure() {
+        let items: Vec<u64> = (1..=7).collect();
+        // Later items finish first: the results still come back in the items' order.
+        let slow_first = |&x: &u64| {
+            std::thread::sleep(std::time::Duration::from_millis(8 * (8 - x)));
+            Ok(x * x)
+        };
+        let want: Vec<u64> = items.iter().map(|x| x * x).collect();
+        assert_eq!(run_jobs(&items, 3, slow_first).unwrap(), want);
+        assert_eq!(run_jobs(&items, 1, slow_first).unwrap(), want);
+        let e = run_jobs(&items, 2, |&x: &u64| {
+            if x == 3 {
+                bail!("point 3 failed")
+            }
+            Ok(x)
+        })
+        .unwrap_err();
+        assert_eq!(e.to_string(), "point 3 failed");
     }
 
     #[test]
