@@ -214,6 +214,10 @@ pub struct SweepArgs {
     /// `--set shear.strain=6`; VALUE is read as TOML (a number, a quoted string, true/false).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// Run nothing: average the tables of an earlier sweep into the same --out again (its
+    /// runs.csv names the run of each point), e.g. after a change of the averaging.
+    #[arg(long)]
+    pub recollect: bool,
     /// Points run at once (each on its own pool of --threads / JOBS worker threads). Results are
     /// the same as one at a time; needs the iox2 bus (zenoh runs would share one endpoint).
     #[arg(long, default_value_t = 1)]

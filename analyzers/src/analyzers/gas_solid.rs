@@ -2,15 +2,15 @@
 //! T = ⟨u′·u′⟩/3 (mean removed) against the mean-field ODE of ch8 eqs. 8.1–8.2 with the run's
 //! A* and B*, its split along and across the drive axis (x without a drive), and the mean slip W = ⟨v⟩ − ⟨u⟩ with
 //! the global drag in the closures' normalisation F = −ΣF_d·Ŵ/(N 3πμD(1 − φ)|W|) (ch8-9 §3.2);
-//! with a drive, a plateau flag on F (the window's drift within its noise, as `temperature` detects steady
+//! with a drive, a plateau flag on F (the window's drift within its noise, after the MSER end of the
+//! start-up transient, as `temperature` detects steady
 //! shear) so time averages start only after the drag has settled (ch8-9 §5.4).
 
-use super::temperature::is_steady;
 use crate::analyzer::{Analyzer, AnalyzerError, FrameCtx, Output, RunInfo};
 use crate::table::Table;
 use grains_core::fluid::drag::mean_field_temperature;
+use grains_core::stats::steady_now;
 use grains_core::Vec3;
-use std::collections::VecDeque;
 
 /// The gas-solid analyzer.
 pub struct GasSolid {
@@ -22,7 +22,8 @@ pub struct GasSolid {
     axis: Option<usize>,
     ab: Option<(f64, f64)>,
     t0: Option<f64>,
-    recent: VecDeque<f64>,
+    /// The finite global drag of every frame so far.
+    series: Vec<f64>,
     plateau_since: Option<f64>,
     sum: f64,
     count: u64,
@@ -49,7 +50,7 @@ impl GasSolid {
             axis: None,
             ab: None,
             t0: None,
-            recent: VecDeque::new(),
+            series: Vec::new(),
             plateau_since: None,
             sum: 0.0,
             count: 0,
@@ -83,7 +84,7 @@ impl Analyzer for GasSolid {
         self.axis = run.param("drive_axis").map(|a| a as usize);
         self.ab = run.param("A*").zip(run.param("B*"));
         self.t0 = None;
-        self.recent.clear();
+        self.series.clear();
         self.plateau_since = None;
         self.sum = 0.0;
         self.count = 0;
@@ -129,15 +130,10 @@ impl Analyzer for GasSolid {
             f64::NAN
         };
         let re_slip = (1.0 - self.phi) * w_par.abs() * self.d / self.nu;
-        self.recent.push_back(f_norm);
-        if self.recent.len() > self.window {
-            self.recent.pop_front();
+        if f_norm.is_finite() {
+            self.series.push(f_norm);
         }
-        if self.plateau_since.is_none()
-            && self.recent.len() == self.window
-            && self.recent.iter().all(|x| x.is_finite())
-            && is_steady(self.recent.make_contiguous())
-        {
+        if self.plateau_since.is_none() && steady_now(&self.series, self.window) {
             self.plateau_since = Some(time);
         }
         let plateau = self.plateau_since.is_some();

@@ -4,15 +4,19 @@
 //!
 //! Steady state: over the last `window` frames, the least-squares drift and curvature of T
 //! across the window are each within twice their standard error (the window's drift is within
-//! its noise, and no transient rises and falls inside it). From the first
+//! its noise, and no transient rises and falls inside it), and the whole window lies after the
+//! initial transient that the marginal standard error rule (MSER-5, White 1997) finds in the
+//! series so far. The window test alone is fooled by a start-up burst inside the window (its
+//! scatter hides the decay that follows); MSER weighs the whole history. From the first
 //! steady frame on, the running mean of T/(γ̇D)² is reported, so averages start only when the
-//! flow is steady. Without shear the scales are NaN and T is the plain fluctuation temperature.
+//! flow is steady; offline averages start at the MSER truncation of the whole series
+//! (`grains_core::stats`). Without shear the scales are NaN and T is the plain fluctuation temperature.
 
 use crate::analyzer::{Analyzer, AnalyzerError, FrameCtx, Output, RunInfo};
 use crate::table::Table;
 use grains_core::domain::PeriodicBox;
+use grains_core::stats::steady_now;
 use grains_core::Vec3;
-use std::collections::VecDeque;
 
 /// Temperature tensor (1/N) Σ v'_a v'_b with the peculiar velocities [m²/s²], equal masses.
 pub fn temperature_tensor(pos: &[Vec3], vel: &[Vec3], domain: &PeriodicBox) -> [[f64; 3]; 3] {
@@ -35,39 +39,13 @@ pub fn temperature_tensor(pos: &[Vec3], vel: &[Vec3], domain: &PeriodicBox) -> [
     t
 }
 
-/// True when neither the least-squares slope nor the curvature of `y` (equally spaced) is
-/// significant: a quadratic fit in orthogonal polynomials whose linear and quadratic
-/// coefficients are each within twice their standard error. The curvature test rejects a
-/// transient that rises and falls inside the window (the burst of a melting start lattice),
-/// whose straight-line slope is small beside its scatter.
-pub fn is_steady(y: &[f64]) -> bool {
-    let n = y.len();
-    if n < 5 {
-        return false;
-    }
-    let nf = n as f64;
-    let xm = (nf - 1.0) / 2.0;
-    let p1: Vec<f64> = (0..n).map(|i| i as f64 - xm).collect();
-    let s11: f64 = p1.iter().map(|x| x * x).sum();
-    let p2: Vec<f64> = p1.iter().map(|x| x * x - s11 / nf).collect();
-    let s22: f64 = p2.iter().map(|x| x * x).sum();
-    let ym = y.iter().sum::<f64>() / nf;
-    let b = p1.iter().zip(y).map(|(x, v)| x * v).sum::<f64>() / s11;
-    let c = p2.iter().zip(y).map(|(x, v)| x * v).sum::<f64>() / s22;
-    let res: f64 = (0..n)
-        .map(|i| (y[i] - ym - b * p1[i] - c * p2[i]).powi(2))
-        .sum();
-    let var = res / (nf - 3.0);
-    b.abs() <= 2.0 * (var / s11).sqrt() && c.abs() <= 2.0 * (var / s22).sqrt()
-}
-
 /// The temperature analyzer.
 pub struct Temperature {
     window: usize,
     rate: f64,
     diameter: f64,
     ha: f64,
-    recent: VecDeque<f64>,
+    series: Vec<f64>,
     steady_since: Option<f64>,
     sum: f64,
     count: u64,
@@ -90,7 +68,7 @@ impl Temperature {
             rate: 0.0,
             diameter: 1.0,
             ha: 0.0,
-            recent: VecDeque::new(),
+            series: Vec::new(),
             steady_since: None,
             sum: 0.0,
             count: 0,
@@ -107,7 +85,7 @@ impl Analyzer for Temperature {
         self.rate = run.domain.shear_rate();
         self.diameter = run.diameter();
         self.ha = run.param("Ha0").unwrap_or(0.0);
-        self.recent.clear();
+        self.series.clear();
         self.steady_since = None;
         self.sum = 0.0;
         self.count = 0;
@@ -126,15 +104,9 @@ impl Analyzer for Temperature {
         } else {
             f64::NAN
         };
-        self.recent.push_back(scaled);
-        if self.recent.len() > self.window {
-            self.recent.pop_front();
-        }
+        self.series.push(scaled);
         let time = ctx.header.time;
-        if self.steady_since.is_none()
-            && self.recent.len() == self.window
-            && is_steady(self.recent.make_contiguous())
-        {
+        if self.steady_since.is_none() && steady_now(&self.series, self.window) {
             self.steady_since = Some(time);
         }
         let steady = self.steady_since.is_some();
@@ -203,21 +175,5 @@ mod tests {
             assert!((got / want - 1.0).abs() < 0.04, "{got} vs {want}");
         }
         assert!(t[0][1].abs() < 0.03);
-    }
-
-    #[test]
-    fn steady_detection_rejects_a_trend_and_accepts_noise() {
-        let mut rng = Rng::new(8);
-        let noise: Vec<f64> = (0..40).map(|_| 1.0 + 0.1 * rng.normal()).collect();
-        let trend: Vec<f64> = (0..40)
-            .map(|i| 1.0 + 0.05 * i as f64 + 0.1 * rng.normal())
-            .collect();
-        assert!(is_steady(&noise));
-        assert!(!is_steady(&trend));
-        // A burst that rises and decays within the window: no net slope, strong curvature.
-        let hump: Vec<f64> = (0..20)
-            .map(|i| 1.0 + (std::f64::consts::PI * i as f64 / 19.0).sin() + 0.1 * rng.normal())
-            .collect();
-        assert!(!is_steady(&hump));
     }
 }

@@ -25,6 +25,7 @@ pub mod neighbours;
 pub mod rng;
 pub mod scene;
 pub mod state;
+pub mod stats;
 pub mod step;
 pub mod theory;
 pub mod timestep;

@@ -6,10 +6,10 @@
 //! 4.6), and the contact anisotropy u_2^1/u_0^0 against Ha_T (Fig. 4.8). ⟨ξ_y*⟩ = 2(⟨ξ_y⟩ − ⟨ξ_y,0⟩)/L_y (ch4 eq. 4.4, §2.5) takes ⟨ξ_y,0⟩ from the equivalent
 //! non-cohesive run: the point's scene without `[effects.cohesion]`, run once per distinct
 //! reference, its clusters counted with the same contact tolerance (the cohesive point's d0).
-//! y is the gradient axis, the one that crosses the sliding boundary. Steady state is the
-//! temperature analyzer's verdict (a window whose drift and curvature are within its noise); the
-//! averages run from the first steady frame to the end (the second half of the run when it never
-//! settles, with an empty `steady_from_strain`), with the standard error of 5 blocks.
+//! y is the gradient axis, the one that crosses the sliding boundary. The averages run from the
+//! end of the start-up transient of T/(γ̇D)², by the marginal standard error rule (MSER-5), to
+//! the end of the run (the second half when MSER finds no end in the first half, with an empty
+//! `steady_from_strain`), with the standard error of 5 blocks.
 //! `--set KEY=VALUE` changes the scene for every run (e.g. a shorter strain); `--jobs J` runs J
 //! points at once, each on its own thread pool, with the same results as one at a time.
 
@@ -19,6 +19,7 @@ use crate::plot::{png, Mark, Panel, Series};
 use crate::runner::stop_flag;
 use anyhow::{bail, Context};
 use grains_core::scene::Scene;
+use grains_core::stats::mser_truncation;
 use grains_stream::schema::run_end::Status;
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -151,6 +152,8 @@ pub(crate) fn block_mean(x: &[f64], from: usize) -> (f64, f64) {
 /// One point of the sweep.
 struct Point {
     value: f64,
+    /// The run whose tables gave it.
+    run_id: String,
     ha_gamma: f64,
     steady_from: Option<f64>,
     cols: Vec<(f64, f64)>,
@@ -178,7 +181,9 @@ const ANALYZERS: &str = "stress,temperature,clusters,anisotropy";
 /// Index of ⟨ξ_y⟩ in [`AVERAGED`].
 const XI_Y: usize = 7;
 
-fn collect(dir: &std::path::Path, value: f64) -> anyhow::Result<Point> {
+fn collect(tables_dir: &std::path::Path, run_id: &str, value: f64) -> anyhow::Result<Point> {
+    let dir = tables_dir.join(run_id);
+    let dir = dir.as_path();
     let tables: HashMap<&str, HashMap<String, Vec<f64>>> = ANALYZERS
         .split(',')
         .map(|t| Ok((t, read_columns(&dir.join(format!("analysis_{t}.arrow")))?)))
@@ -189,11 +194,13 @@ fn collect(dir: &std::path::Path, value: f64) -> anyhow::Result<Point> {
             .cloned()
             .with_context(|| format!("{}: no column {c}", dir.display()))
     };
-    let steady = get(te, "steady")?;
+    // The averages start where MSER-5 puts the end of the start-up transient of T/(γ̇D)²
+    // (grains_core::stats); when it finds none in the first half: the second half of the run,
+    // and the table says so.
+    let t_scaled = get(te, "T_scaled")?;
     let strain = get(te, "strain")?;
-    let from = steady.iter().position(|&s| s > 0.5);
-    // Never steady: the second half of the run, and the table says so.
-    let start = from.unwrap_or(steady.len() / 2);
+    let from = mser_truncation(&t_scaled);
+    let start = from.unwrap_or(t_scaled.len() / 2);
     let mut cols = Vec::new();
     for (table, c) in AVERAGED {
         let x = get(&tables[table], c)?;
@@ -201,6 +208,7 @@ fn collect(dir: &std::path::Path, value: f64) -> anyhow::Result<Point> {
     }
     Ok(Point {
         value,
+        run_id: run_id.to_string(),
         ha_gamma: get(te, "Ha_gamma")?.first().copied().unwrap_or(f64::NAN),
         steady_from: from.map(|i| strain[i]),
         cols,
@@ -289,6 +297,57 @@ fn run_jobs<I: Sync, R: Send>(
         .collect()
 }
 
+/// The points of an earlier sweep from its `runs.csv` (kind, value or reference index, run id)
+/// and tables, in the order of the jobs: references, then the planned points (matched by value).
+fn recollect(
+    runs_csv: &std::path::Path,
+    tables: &std::path::Path,
+    references: usize,
+    planned: &[Planned],
+) -> anyhow::Result<Vec<Option<Point>>> {
+    let text = std::fs::read_to_string(runs_csv).with_context(|| {
+        format!(
+            "--recollect needs {} from an earlier sweep into this --out",
+            runs_csv.display()
+        )
+    })?;
+    let mut rows = Vec::new();
+    for (k, line) in text.lines().enumerate().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let v: Option<f64> = f.get(1).and_then(|v| v.parse().ok());
+        match (f.as_slice(), v) {
+            ([kind @ ("reference" | "point"), _, id], Some(v)) => rows.push((*kind, v, *id)),
+            _ => bail!(
+                "{}:{}: expected kind,value,run_id with kind reference or point",
+                runs_csv.display(),
+                k + 1
+            ),
+        }
+    }
+    let find = |kind: &str, v: f64| rows.iter().find(|r| r.0 == kind && r.1 == v).map(|r| r.2);
+    let mut out = Vec::new();
+    for r in 0..references {
+        out.push(match find("reference", r as f64) {
+            Some(id) => Some(collect(tables, id, f64::NAN)?),
+            None => None,
+        });
+    }
+    for pl in planned {
+        out.push(match find("point", pl.value) {
+            Some(id) => Some(collect(tables, id, pl.value)?),
+            None => {
+                eprintln!(
+                    "{}: no run for the value {:e}",
+                    runs_csv.display(),
+                    pl.value
+                );
+                None
+            }
+        });
+    }
+    Ok(out)
+}
+
 /// `grains sweep`.
 pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let mut base = super::load_scene(Some(&a.scene)).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -365,7 +424,7 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
             };
             let (name, run_id, status) = runner.run(scene)?;
             match status {
-                Status::Completed => Ok(Some(collect(&tables.join(&run_id), value)?)),
+                Status::Completed => Ok(Some(collect(&tables, &run_id, value)?)),
                 Status::Interrupted => bail!("{name}: interrupted"),
                 other => {
                     eprintln!("{name} at {} = {value}: run ended {}", p.key, other.name());
@@ -380,13 +439,31 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         .map(|(_, tol_d, rs)| (rs, *tol_d, f64::NAN))
         .chain(planned.iter().map(|pl| (&pl.scene, pl.tol_d, pl.value)))
         .collect();
-    let mut results = run_jobs(&jobs, a.jobs, |&(scene, tol_d, value)| {
-        if value.is_nan() {
-            println!("\n-- non-cohesive reference for <xi_y*> (ch4 eq. 4.4)");
+    let runs_csv = a.out.join("runs.csv");
+    let results = if a.recollect {
+        recollect(&runs_csv, &tables, references.len(), &planned)?
+    } else {
+        let results = run_jobs(&jobs, a.jobs, |&(scene, tol_d, value)| {
+            if value.is_nan() {
+                println!("\n-- non-cohesive reference for <xi_y*> (ch4 eq. 4.4)");
+            }
+            run_point(scene, tol_d, value)
+        })?;
+        // Which run gave each point, so that `--recollect` can average the tables again.
+        let mut list = String::from("kind,value,run_id\n");
+        for (k, pt) in results.iter().enumerate() {
+            if let Some(pt) = pt {
+                let _ = match k.checked_sub(references.len()) {
+                    None => writeln!(list, "reference,{k},{}", pt.run_id),
+                    Some(_) => writeln!(list, "point,{:e},{}", pt.value, pt.run_id),
+                };
+            }
         }
-        run_point(scene, tol_d, value)
-    })?
-    .into_iter();
+        std::fs::write(&runs_csv, list)
+            .with_context(|| format!("writing {}", runs_csv.display()))?;
+        results
+    };
+    let mut results = results.into_iter();
     let reference_xi: Vec<Option<(f64, f64)>> = results
         .by_ref()
         .take(references.len())
