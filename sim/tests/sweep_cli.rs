@@ -117,14 +117,23 @@ fn sweep_runs_every_point_and_collects_its_table() {
     let o = Command::new(env!("CARGO_BIN_EXE_grains"))
         .arg("sweep")
         .arg(&scene)
-        .args(["--param", "effects.cohesion.ha0=0.1..10:2", "--recollect", "--out"])
+        .args([
+            "--param",
+            "effects.cohesion.ha0=0.1..10:2",
+            "--recollect",
+            "--out",
+        ])
         .arg(d.join("out"))
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let again = std::fs::read_to_string(d.join("out/sweep.csv")).unwrap();
     assert_eq!(again, csv, "--recollect against the sweep that ran");
-    assert_eq!(std::fs::read_dir(d.join("out/tables")).unwrap().count(), 3, "nothing ran");
+    assert_eq!(
+        std::fs::read_dir(d.join("out/tables")).unwrap().count(),
+        3,
+        "nothing ran"
+    );
 
     // Two points at once, with a key set for every run (the integer 2 goes into the float
     // strain), give the same table to the last digit: each run is deterministic whatever runs

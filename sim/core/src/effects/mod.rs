@@ -289,40 +289,42 @@ pub trait TangentialLaw: Effect + Send + Sync {
 }
 
 /// Torques a pair puts on its two particles; `()` stores nothing.
+///
+/// A force F_t at the contact point, at lever R_k − δ/2 from each centre, exerts the torque
+/// −(R_k − δ/2) n × F_t on both particles (ch2 §6), so a pair keeps c = n × F_t and δ/2, and each
+/// particle's torque follows from its own radius in the gather.
 pub trait TorquePair: Copy + Default + Send + Sync {
-    /// From the torques on i and j.
-    fn new(t_i: Vec3, t_j: Vec3) -> Self;
-    /// Torque on i.
-    fn t_i(&self) -> Vec3;
-    /// Torque on j.
-    fn t_j(&self) -> Vec3;
+    /// From c = n × F_t and half the overlap δ/2.
+    fn new(c: Vec3, half_overlap: f64) -> Self;
+    /// Torque on a particle of radius `r`, −c (r − δ/2).
+    fn on(&self, r: f64) -> Vec3;
 }
 
 impl TorquePair for () {
     #[inline(always)]
-    fn new(_: Vec3, _: Vec3) -> Self {}
+    fn new(_: Vec3, _: f64) -> Self {}
     #[inline(always)]
-    fn t_i(&self) -> Vec3 {
-        Vec3::zeros()
-    }
-    #[inline(always)]
-    fn t_j(&self) -> Vec3 {
+    fn on(&self, _: f64) -> Vec3 {
         Vec3::zeros()
     }
 }
 
-impl TorquePair for [Vec3; 2] {
+/// The torque of a tangential force: c = n × F_t and δ/2 (32 bytes, where the two torques took
+/// 48).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LeverTorque {
+    c: Vec3,
+    half_overlap: f64,
+}
+
+impl TorquePair for LeverTorque {
     #[inline(always)]
-    fn new(t_i: Vec3, t_j: Vec3) -> Self {
-        [t_i, t_j]
+    fn new(c: Vec3, half_overlap: f64) -> Self {
+        Self { c, half_overlap }
     }
     #[inline(always)]
-    fn t_i(&self) -> Vec3 {
-        self[0]
-    }
-    #[inline(always)]
-    fn t_j(&self) -> Vec3 {
-        self[1]
+    fn on(&self, r: f64) -> Vec3 {
+        -self.c * (r - self.half_overlap)
     }
 }
 

@@ -122,7 +122,7 @@ pub struct Spring {
 impl TangentialLaw for TangentialSpring {
     const ACTIVE: bool = true;
     type History = Spring;
-    type Torque = [Vec3; 2];
+    type Torque = super::LeverTorque;
 
     #[inline(always)]
     fn force(&self, g: &PairGeom, n: &Normal, f_coh: f64, h: &mut Spring, dt: f64) -> Vec3 {

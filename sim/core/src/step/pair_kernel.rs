@@ -238,13 +238,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     }
 
     #[inline(always)]
-    fn geom(
-        &self,
-        p: &Particles,
-        domain: &PeriodicBox,
-        i: usize,
-        j: usize,
-    ) -> (PairGeom, f64, f64, Vec3, f64) {
+    fn geom(&self, p: &Particles, domain: &PeriodicBox, i: usize, j: usize) -> PairGeom {
         // Across a sliding boundary the image of j moves with the jump J (0 otherwise).
         let (r, jump) = domain.min_image_jump(p.pos[i] - p.pos[j]);
         self.geom_at(p, i, j, r, jump)
@@ -252,14 +246,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
 
     /// [`Self::geom`] for the nearest-image separation `r` and its streaming jump.
     #[inline(always)]
-    fn geom_at(
-        &self,
-        p: &Particles,
-        i: usize,
-        j: usize,
-        r: Vec3,
-        jump: f64,
-    ) -> (PairGeom, f64, f64, Vec3, f64) {
+    fn geom_at(&self, p: &Particles, i: usize, j: usize, r: Vec3, jump: f64) -> PairGeom {
         let dist = r.norm();
         let n = r / dist;
         let l_ref = p.radius[i] + p.radius[j];
@@ -285,7 +272,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             m_eff: p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
             l_ref,
         };
-        (g, lever_i, lever_j, r, jump)
+        g
     }
 
     #[inline(always)]
@@ -310,7 +297,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             }
             return PairResult::apart(sep, jump);
         }
-        let (g, lever_i, lever_j, sep, jump) = self.geom_at(p, i, j, sep, jump);
+        let g = self.geom_at(p, i, j, sep, jump);
         let mut r = PairResult {
             touching: g.delta > 0.0,
             overlap: g.delta / g.l_ref,
@@ -334,7 +321,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 let c = g.n.cross(&ft);
                 r.f_friction = ft;
                 r.p_tangential = ft.dot(&g.v_t);
-                r.torque = T::Torque::new(-c * lever_i, -c * lever_j);
+                r.torque = T::Torque::new(c, 0.5 * g.delta);
             }
         } else {
             if T::ACTIVE {
@@ -347,7 +334,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         r
     }
 
-    fn gather(&self, out: &mut Forces) {
+    fn gather(&self, p: &Particles, out: &mut Forces) {
         let l = &self.list;
         let pairs = &self.out;
         out.force
@@ -363,14 +350,14 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 for o in &pairs[a..b] {
                     fk += o.0;
                     if T::ACTIVE {
-                        tk += o.1.t_i();
+                        tk += o.1.on(p.radius[k]);
                     }
                 }
                 for &q in &l.rev[c..d] {
                     let o = &pairs[q as usize];
                     fk -= o.0;
                     if T::ACTIVE {
-                        tk += o.1.t_j();
+                        tk += o.1.on(p.radius[k]);
                     }
                 }
                 *f = fk;
@@ -531,14 +518,14 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
             }
         }
         self.now = std::mem::replace(&mut self.touching, now);
-        self.gather(out);
+        self.gather(p, out);
         stats
     }
 
     fn energy(&self, p: &Particles, domain: &PeriodicBox) -> PairEnergy {
         let mut e = PairEnergy::default();
         for q in 0..self.list.len() {
-            let (g, ..) = self.geom(
+            let g = self.geom(
                 p,
                 domain,
                 self.list.pi[q] as usize,
