@@ -338,9 +338,9 @@ mod tests {
         f.set_filter(w);
         let g = f.filtered_velocity().unwrap();
         let gain = (-4.0 * w * w / 24.0).exp();
-        for i in 0..n * n * n {
+        for (i, v) in g[1].iter().enumerate() {
             let x = (i % n) as f64 * 2.0 * PI / n as f64;
-            assert!((g[1][i] - (1.0 + gain * (2.0 * x).sin())).abs() < 1e-12);
+            assert!((v - (1.0 + gain * (2.0 * x).sin())).abs() < 1e-12);
         }
         let mean = |f: &SpectralFluid| f.spectrum()[0][0].re / (n * n * n) as f64;
         let push = [

@@ -261,7 +261,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         } else {
             Vec3::zeros()
         };
-        let g = PairGeom {
+        PairGeom {
             n,
             dist,
             gap,
@@ -271,8 +271,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             r_eff: p.radius[i] * p.radius[j] / l_ref,
             m_eff: p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
             l_ref,
-        };
-        g
+        }
     }
 
     #[inline(always)]
