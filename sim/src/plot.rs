@@ -149,7 +149,12 @@ where
                     .points
                     .iter()
                     .copied()
-                    .filter(|q| q.0.is_finite() && q.1.is_finite() && (!p.log.1 || q.1 > 0.0))
+                    .filter(|q| {
+                        q.0.is_finite()
+                            && q.1.is_finite()
+                            && (!p.log.0 || q.0 > 0.0)
+                            && (!p.log.1 || q.1 > 0.0)
+                    })
                     .collect();
                 let drawn = match s.mark {
                     Mark::Line => chart

@@ -552,14 +552,11 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
     }
     let csv_path = a.out.join("sweep.csv");
     std::fs::write(&csv_path, csv).with_context(|| format!("writing {}", csv_path.display()))?;
+    // Points that a panel's logarithmic axes cannot show (and NaN) are left out by `plot`.
     let series =
         |x: &dyn Fn(&Point) -> f64, y: &dyn Fn(&Point) -> f64, name: &str, colour: usize| Series {
             name: name.into(),
-            points: points
-                .iter()
-                .map(|pt| (x(pt), y(pt)))
-                .filter(|(x, y)| x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0)
-                .collect(),
+            points: points.iter().map(|pt| (x(pt), y(pt))).collect(),
             mark: Mark::Points,
             colour,
         };
@@ -607,16 +604,12 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
                 x_label: "Ha_T".into(),
                 y_label: "u_2^1/u_0^0".into(),
                 log: (true, false),
-                series: vec![Series {
-                    name: "u_2^1/u_0^0".into(),
-                    points: points
-                        .iter()
-                        .map(|pt| (pt.cols[5].0, pt.cols[12].0))
-                        .filter(|(x, y)| x.is_finite() && y.is_finite() && *x > 0.0)
-                        .collect(),
-                    mark: Mark::Points,
-                    colour: 1,
-                }],
+                series: vec![series(
+                    &|pt| pt.cols[5].0,
+                    &|pt| pt.cols[12].0,
+                    "u_2^1/u_0^0",
+                    1,
+                )],
             },
         ],
     )?;
