@@ -2,8 +2,9 @@
 //! with `stress`, `temperature` and `anisotropy` as a real analyzer process on iceoryx2. Checks
 //! what the ch4 analyzers must show on any sheared run: the flow becomes steady, the shear work
 //! equals the dissipation over the steady window (energy budget from the step's counters), the
-//! viscous heating τ γ̇ V from the published stress equals the dissipation rate, and the contacts
-//! gather along the compression axis.
+//! viscous heating τ γ̇ V from the published stress equals the dissipation rate, the peculiar
+//! energy's budget with the step's integrated heating closes to the integration error, and the
+//! contacts gather along the compression axis.
 
 use arrow::array::{Array, Float64Array, RecordBatch, UInt8Array};
 use std::path::{Path, PathBuf};
@@ -102,6 +103,10 @@ fn sheared_run_is_steady_closes_its_energy_budget_and_is_anisotropic() {
     let work = w[last] - w[first];
     let dissipated = (dd[last] - dd[first]) + (df[last] - df[first]);
     let budget = (work - dissipated) / work;
+    let h = column(&stress, "viscous_heating");
+    let res = column(&stress, "budget_residual");
+    let mean_flow = column(&stress, "mean_flow_work");
+    let peculiar = (res[last] - res[first]) / (h[last] - h[first]);
     let heating = mean(&column(&stress, "heating_rate")[first + 1..]);
     let diss_rate = mean(&column(&stress, "dissipation_rate")[first + 1..]);
     let mu = mean(&column(&stress, "mu")[first..]);
@@ -112,8 +117,18 @@ fn sheared_run_is_steady_closes_its_energy_budget_and_is_anisotropic() {
         "steady from strain {:.2}: W {work:.4e}, D {dissipated:.4e} (budget {budget:+.4}), tau gamma V {heating:.4e} vs dD/dt {diss_rate:.4e}, mu {mu:.3}, T/(gD)^2 {t:.4}, u21/u00 {u21:.4}, <Z> {z:.3}",
         strain[first]
     );
+    println!(
+        "peculiar budget residual {peculiar:+.2e} of the heating; W - H over the window {:.3e} ({:+.4} of W)",
+        mean_flow[last] - mean_flow[first],
+        (mean_flow[last] - mean_flow[first]) / work
+    );
     // ch4 §1.5: energy enters only by shear work and leaves by dissipation.
     assert!(budget.abs() < 0.02, "shear work vs dissipation {budget}");
+    // d(K' + U) = H − D exactly but for the integration error (sim/core/tests/shear.rs).
+    assert!(
+        peculiar.abs() < 3e-3,
+        "peculiar budget residual {peculiar:e} of the heating"
+    );
     // The stress the step published, times γ̇ V, is the power the boundary puts in.
     assert!(
         (heating / diss_rate - 1.0).abs() < 0.03,

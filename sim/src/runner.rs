@@ -431,6 +431,7 @@ fn frame_stress(b: &Built, tangential0: f64) -> Option<FrameStress> {
             shear_work: c.shear_work,
             dashpot: c.dashpot,
             friction: -c.tangential_work - (e.tangential - tangential0),
+            heating: c.heating,
         },
     })
 }

@@ -9,7 +9,12 @@
 //! pressure of each part, I = γ̇ D sqrt(ρ/P), sigma* = τ D³/Φ_vdW (cohesive runs), tau_bagnold
 //! and P_bagnold = τ/(ρD²γ̇²) and P/(ρD²γ̇²), the viscous heating rate τ γ̇ V, the dissipation
 //! rate between this frame and the last (dashpot + friction counters), the shear-work rate from
-//! the boundary counter, and the cumulative counters.
+//! the boundary counter, and the cumulative counters. The budget of the peculiar energy
+//! (ch4 §1.5): `budget_residual` = ΔH − ΔD − Δ(K' + U_elastic + U_cohesive) since the first
+//! frame, with H the viscous heating ∫ τ_yx γ̇ V dt the step integrates and D the dashpot and
+//! frictional dissipation (integration error only), and `mean_flow_work` = ΔW − ΔH, the part of
+//! the boundary work that went into the energy of the mean flow and its correlation with the
+//! fluctuations (bounded: W − D over a window differs from ΔK' + ΔU by it).
 //! With the contact list in the frames (`[output] forces`), also `analysis/stress/atom`: the
 //! per-particle virial by kind ([`per_particle_virial`]).
 
@@ -50,6 +55,7 @@ pub struct Stress {
     rho: f64,
     well: f64,
     last: Option<(f64, FrameEnergy)>,
+    first: Option<FrameEnergy>,
     summary: Option<String>,
 }
 
@@ -63,6 +69,7 @@ impl Stress {
             rho: 0.0,
             well: 0.0,
             last: None,
+            first: None,
             summary: None,
         }
     }
@@ -100,6 +107,7 @@ impl Analyzer for Stress {
         let v = run.param("v_f_ref").unwrap_or(0.0);
         self.well = ha * 0.5 * m_r * v * v;
         self.last = None;
+        self.first = None;
         Ok(())
     }
 
@@ -139,6 +147,13 @@ impl Analyzer for Stress {
             _ => (f64::NAN, f64::NAN),
         };
         self.last = Some((t, e));
+        let e0 = *self.first.get_or_insert(e);
+        let fluctuation = |e: &FrameEnergy| e.kinetic_peculiar + e.elastic + e.cohesive;
+        let residual = (e.heating - e0.heating)
+            - (e.dashpot - e0.dashpot)
+            - (e.friction - e0.friction)
+            - (fluctuation(&e) - fluctuation(&e0));
+        let mean_flow = (e.shear_work - e0.shear_work) - (e.heating - e0.heating);
         let heating = total.tau * self.rate * self.volume;
         self.summary = Some(format!(
             "P = {:.4e}, tau = {:.4e}, mu = {mu:.4}, I = {inertial:.4}, heating {heating:.4e} vs dissipation {diss_rate:.4e} W",
@@ -169,8 +184,13 @@ impl Analyzer for Stress {
             .f64("shear_work", vec![e.shear_work])
             .f64("dissipated_dashpot", vec![e.dashpot])
             .f64("dissipated_friction", vec![e.friction])
+            .f64("viscous_heating", vec![e.heating])
             .f64("kinetic_peculiar", vec![e.kinetic_peculiar])
+            .f64("elastic_energy", vec![e.elastic])
             .f64("cohesive_energy", vec![e.cohesive])
+            .f64("tangential_energy", vec![e.tangential])
+            .f64("budget_residual", vec![residual])
+            .f64("mean_flow_work", vec![mean_flow])
             .output("stress", ctx.header)?;
         let mut outs = vec![out];
         if let Some(pairs) = ctx.frame.pairs.as_ref() {

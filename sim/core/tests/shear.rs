@@ -145,6 +145,7 @@ cutoff = 10.0
     let mut b = Scene::parse("budget.toml", &text).unwrap().build().unwrap();
     b.stepper.ensure_primed(&b.world);
     let e0 = b.stepper.energy(&b.world);
+    let f0 = fluctuation_energy(&b);
     let t_u = b
         .stepper
         .kernel()
@@ -176,6 +177,79 @@ cutoff = 10.0
         residual.abs() < 2e-3 * c.shear_work,
         "budget residual {residual:e}"
     );
+    // The peculiar energy K' + U is heated by τ_yx γ̇ V, not by the boundary work; the
+    // difference W − H is the energy of the mean flow, which moves with every boundary crossing.
+    let f1 = fluctuation_energy(&b);
+    let peculiar = (f1 - f0) - (c.heating - c.dashpot - friction);
+    println!(
+        "d(K'+U) {:.5e}, H {:.5e}, W - H {:.3e}, peculiar residual {peculiar:.3e} ({:.2e} of H)",
+        f1 - f0,
+        c.heating,
+        c.shear_work - c.heating,
+        peculiar / c.heating
+    );
+    assert!(c.heating > 0.0);
+    assert!(
+        peculiar.abs() < 2e-3 * c.heating,
+        "peculiar budget residual {peculiar:e}"
+    );
+}
+
+#[test]
+fn the_peculiar_energy_budget_closes_with_the_viscous_heating_in_an_agitated_flow() {
+    // Smooth, elastic-ish and moderately dense: the kinetic stress carries a large part of τ,
+    // and particles cross the sliding boundary often.
+    let text = scene(500, 0.3, 1.0, 3.0, "")
+        .replace("restitution = 0.7", "restitution = 0.9")
+        .replace("temperature = 0.01", "temperature = 1.0");
+    let mut b = Scene::parse("agitated.toml", &text)
+        .unwrap()
+        .build()
+        .unwrap();
+    b.stepper.ensure_primed(&b.world);
+    let (e0, f0) = (b.stepper.energy(&b.world), fluctuation_energy(&b));
+    for _ in 0..b.steps {
+        b.stepper.step(&mut b.world, &mut ()).unwrap();
+    }
+    let (e1, f1) = (b.stepper.energy(&b.world), fluctuation_energy(&b));
+    let c = *b.stepper.counters().unwrap();
+    let lab = (e1 - e0) - (c.shear_work - c.dashpot);
+    let peculiar = (f1 - f0) - (c.heating - c.dashpot);
+    let kinetic_share = {
+        let s = b.stepper.stress(&b.world).unwrap();
+        s.kinetic[0][1] / s.total()[0][1]
+    };
+    println!(
+        "W {:.5e}, H {:.5e}, D {:.5e}, W - H {:.3e}; lab residual {:.2e} of W, peculiar residual {:.2e} of H; kinetic share of P_xy {kinetic_share:.2}",
+        c.shear_work,
+        c.heating,
+        c.dashpot,
+        c.shear_work - c.heating,
+        lab / c.shear_work,
+        peculiar / c.heating
+    );
+    // Both residuals are the integration error of 50 steps per contact (a binary LSD collision
+    // at ε = 0.9 books about 1.4e-3 of its dissipation too much at that step).
+    assert!(lab.abs() < 3e-3 * c.shear_work, "lab residual {lab:e}");
+    assert!(
+        peculiar.abs() < 3e-3 * c.heating,
+        "peculiar residual {peculiar:e}"
+    );
+    assert!(kinetic_share > 0.1, "the kinetic stress is exercised");
+}
+
+/// Peculiar kinetic energy (translation with v − γ̇ (y − L_y/2) x̂, plus rotation) and the pair
+/// energies [J].
+fn fluctuation_energy(b: &grains_core::scene::Built) -> f64 {
+    let (w, p) = (&b.world, &b.world.particles);
+    let k: f64 = p
+        .pos
+        .iter()
+        .zip(&p.vel)
+        .zip(&p.mass)
+        .map(|((x, v), m)| 0.5 * m * w.domain.peculiar(x, v).norm_squared())
+        .sum();
+    k + p.kinetic_rotational() + b.stepper.kernel().energy(p, &w.domain).total()
 }
 
 /// Steady averages of a smooth non-cohesive shear run and their standard errors (from 10

@@ -9,7 +9,9 @@
 //! y is the gradient axis, the one that crosses the sliding boundary. The averages run from the
 //! end of the start-up transient of T/(γ̇D)², by the marginal standard error rule (MSER-5), to
 //! the end of the run (the second half when MSER finds no end in the first half, with an empty
-//! `steady_from_strain`), with the standard error of 5 blocks.
+//! `steady_from_strain`), with the standard error of 5 blocks. Over the same window the energy
+//! budget (ch4 §1.5): (ΔW − ΔD)/ΔW with the boundary work W, and (ΔH − ΔD)/ΔH with the viscous
+//! heating H = ∫τ_yxγ̇V dt, D the dashpot and frictional dissipation (see `EnergyCounters`).
 //! `--set KEY=VALUE` changes the scene for every run (e.g. a shorter strain); `--jobs J` runs J
 //! points at once, each on its own thread pool, with the same results as one at a time.
 
@@ -159,6 +161,25 @@ struct Point {
     cols: Vec<(f64, f64)>,
     /// ⟨ξ_y,0⟩ of the reference and ⟨ξ_y*⟩, each with its standard error.
     xi_star: Option<((f64, f64), (f64, f64))>,
+    /// (ΔW − ΔD)/ΔW and (ΔH − ΔD)/ΔH over the averaging window (NaN without the counters).
+    budget: (f64, f64),
+}
+
+/// (ΔW − ΔD)/ΔW and (ΔH − ΔD)/ΔH between row `from` and the last row of the stress table; H is
+/// NaN in tables made before the step integrated it.
+fn budget(stress: &HashMap<String, Vec<f64>>, from: usize) -> (f64, f64) {
+    let delta = |c: &str| {
+        stress.get(c).and_then(|x| match (x.get(from), x.last()) {
+            (Some(a), Some(b)) => Some(b - a),
+            _ => None,
+        })
+    };
+    let d = match (delta("dissipated_dashpot"), delta("dissipated_friction")) {
+        (Some(a), Some(b)) => a + b,
+        _ => return (f64::NAN, f64::NAN),
+    };
+    let rel = |x: Option<f64>| x.map_or(f64::NAN, |x| (x - d) / x);
+    (rel(delta("shear_work")), rel(delta("viscous_heating")))
 }
 
 const AVERAGED: [(&str, &str); 13] = [
@@ -213,6 +234,7 @@ fn collect(tables_dir: &std::path::Path, run_id: &str, value: f64) -> anyhow::Re
         steady_from: from.map(|i| strain[i]),
         cols,
         xi_star: None,
+        budget: budget(&tables["stress"], start),
     })
 }
 
@@ -489,9 +511,9 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
     for (_, c) in AVERAGED {
         let _ = write!(csv, ",{c},{c}_se");
     }
-    csv.push_str(",xi_y0,xi_y0_se,xi_star_y,xi_star_y_se\n");
+    csv.push_str(",xi_y0,xi_y0_se,xi_star_y,xi_star_y_se,work_minus_diss_over_work,heating_minus_diss_over_heating\n");
     println!(
-        "\n{:>12} {:>10} {:>8} {:>22} {:>22} {:>10} {:>10} {:>7} {:>20} {:>8} {:>6} {:>20} {:>20} {:>20}",
+        "\n{:>12} {:>10} {:>8} {:>22} {:>22} {:>10} {:>10} {:>7} {:>20} {:>8} {:>6} {:>20} {:>20} {:>20} {:>9} {:>9}",
         p.key,
         "Ha_gamma",
         "steady@",
@@ -505,7 +527,9 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         "perc_y",
         "tau/(rho D^2 g^2)",
         "P/(rho D^2 g^2)",
-        "u21/u00"
+        "u21/u00",
+        "(W-D)/W",
+        "(H-D)/H"
     );
     for pt in &points {
         let _ = write!(
@@ -521,10 +545,11 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         let ((x0, se0), (xs, xs_se)) = pt
             .xi_star
             .unwrap_or(((f64::NAN, f64::NAN), (f64::NAN, f64::NAN)));
-        let _ = writeln!(csv, ",{x0:e},{se0:e},{xs:e},{xs_se:e}");
+        let (bw, bh) = pt.budget;
+        let _ = writeln!(csv, ",{x0:e},{se0:e},{xs:e},{xs_se:e},{bw:e},{bh:e}");
         let c = &pt.cols;
         println!(
-            "{:>12.4e} {:>10.4e} {:>8} {:>12.4e} ± {:<8.2e} {:>12.4e} ± {:<8.2e} {:>10.4e} {:>10.4e} {:>7.3} {:>10.3e} ± {:<7.1e} {:>8.3} {:>6.2} {:>10.4e} ± {:<7.1e} {:>10.4e} ± {:<7.1e} {:>10.3e} ± {:<7.1e}",
+            "{:>12.4e} {:>10.4e} {:>8} {:>12.4e} ± {:<8.2e} {:>12.4e} ± {:<8.2e} {:>10.4e} {:>10.4e} {:>7.3} {:>10.3e} ± {:<7.1e} {:>8.3} {:>6.2} {:>10.4e} ± {:<7.1e} {:>10.4e} ± {:<7.1e} {:>10.3e} ± {:<7.1e} {:>+9.4} {:>+9.4}",
             pt.value,
             pt.ha_gamma,
             pt.steady_from.map_or("never".into(), |s| format!("{s:.2}")),
@@ -544,7 +569,9 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
             c[11].0,
             c[11].1,
             c[12].0,
-            c[12].1
+            c[12].1,
+            bw,
+            bh
         );
         if pt.steady_from.is_none() {
             println!("             (never steady: averaged over the second half; lengthen [shear] strain)");
@@ -693,6 +720,24 @@ mod tests {
         })
         .unwrap_err();
         assert_eq!(e.to_string(), "point 3 failed");
+    }
+
+    #[test]
+    fn budget_over_the_window_and_without_the_heating_counter() {
+        let col = |v: &[f64]| v.to_vec();
+        let mut t: HashMap<String, Vec<f64>> = HashMap::new();
+        t.insert("shear_work".into(), col(&[0.0, 10.0, 110.0]));
+        t.insert("dissipated_dashpot".into(), col(&[0.0, 5.0, 95.0]));
+        t.insert("dissipated_friction".into(), col(&[0.0, 1.0, 6.0]));
+        t.insert("viscous_heating".into(), col(&[0.0, 9.0, 104.0]));
+        // From row 1: W 100, D 95, H 95.
+        let (w, h) = budget(&t, 1);
+        assert!((w - 0.05).abs() < 1e-12 && h.abs() < 1e-12, "{w} {h}");
+        t.remove("viscous_heating");
+        let (w, h) = budget(&t, 1);
+        assert!((w - 0.05).abs() < 1e-12 && h.is_nan());
+        t.remove("dissipated_friction");
+        assert!(budget(&t, 1).0.is_nan());
     }
 
     #[test]

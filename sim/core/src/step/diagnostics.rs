@@ -13,7 +13,15 @@
 //!   closes dE = W − D_dashpot − D_friction to the integration error;
 //! - dashpot dissipation: −Σ b v_n² Δt ≥ 0;
 //! - tangential work: Σ F_t·v_t Δt; frictional dissipation is its negative minus the energy
-//!   stored in the tangential springs now.
+//!   stored in the tangential springs now;
+//! - viscous heating: Σ τ_yx γ̇ V Δt, the work of the mean shear on the fluctuations (ch4 §1.5).
+//!   With c = v − γ̇ (y − L_y/2) x̂ the peculiar velocity, d/dt (Σ ½ m c² + U) =
+//!   −γ̇ [Σ m c_x c_y + Σ_pairs r_y F_x] − D: this closes the budget of the peculiar energy, while
+//!   the boundary work closes that of the lab-frame energy. The two differ by the change of
+//!   E_lab − K' − U = Σ m c_x γ̇ (y − L_y/2) + ½ γ̇² Σ m (y − L_y/2)², the energy of the mean flow
+//!   and its correlation with the fluctuations: bounded, but it moves by about ½ m γ̇² L_y² each
+//!   time a particle crosses the sliding boundary, so W − D over a finite window carries a
+//!   fluctuation that τγ̇V − D does not.
 
 use super::pair_kernel::PairDiag;
 use crate::domain::PeriodicBox;
@@ -68,6 +76,8 @@ pub struct EnergyCounters {
     pub dashpot: f64,
     /// Work of the tangential forces on the relative surface motion (≤ 0 when dissipative).
     pub tangential_work: f64,
+    /// Viscous heating ∫ τ_yx γ̇ V dt: the work of the mean shear on the peculiar motion.
+    pub heating: f64,
 }
 
 /// One interacting pair of the last evaluation: the forces on `i` due to `j` by kind [N] (the
@@ -149,5 +159,23 @@ impl EnergyCounters {
         self.shear_work += w * dt;
         self.dashpot += d * dt;
         self.tangential_work += t * dt;
+    }
+
+    /// Adds one step of viscous heating −γ̇ [Σ m c_x c_y + Σ r_y F_x] Δt at the state the step
+    /// ends in (its velocities, and the pair forces of its evaluation); 0 without shear.
+    pub fn add_heating(&mut self, p: &Particles, domain: &PeriodicBox, diag: &[PairDiag], dt: f64) {
+        let rate = domain.shear_rate();
+        if rate == 0.0 {
+            return;
+        }
+        let mut yx = 0.0;
+        for ((x, v), m) in p.pos.iter().zip(&p.vel).zip(&p.mass) {
+            let c = domain.peculiar(x, v);
+            yx += m * c.x * c.y;
+        }
+        for q in diag {
+            yx += q.r.y * (q.f_normal.x + q.f_tangential.x + q.f_cohesion.x);
+        }
+        self.heating -= rate * yx * dt;
     }
 }

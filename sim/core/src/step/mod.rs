@@ -291,6 +291,14 @@ impl Stepper {
         } else {
             integrate::half_kick(&mut world.particles, &self.forces, dt, torques);
         }
+        if let Some(c) = self.counters.as_mut() {
+            c.add_heating(
+                &world.particles,
+                &world.domain,
+                self.kernel.diagnostics(),
+                dt,
+            );
+        }
         if let Some(f) = self.fluid.as_mut() {
             f.exchange(&world.particles, dt);
         }

@@ -27,6 +27,9 @@ pub struct FrameEnergy {
     pub dashpot: f64,
     /// Energy dissipated by friction since the start (tangential work minus stored energy).
     pub friction: f64,
+    /// Viscous heating ∫ τ_yx γ̇ V dt since the start, the work of the mean shear on the
+    /// peculiar motion (NaN in frames recorded before the step published it).
+    pub heating: f64,
 }
 
 /// The step's diagnostics of one frame.
@@ -56,7 +59,7 @@ fn parts(s: &StressParts) -> [&Tensor; 5] {
     ]
 }
 
-fn energies(e: &FrameEnergy) -> [(&'static str, f64); 7] {
+fn energies(e: &FrameEnergy) -> [(&'static str, f64); 8] {
     [
         ("kinetic_peculiar", e.kinetic_peculiar),
         ("elastic", e.elastic),
@@ -65,6 +68,7 @@ fn energies(e: &FrameEnergy) -> [(&'static str, f64); 7] {
         ("shear_work", e.shear_work),
         ("dashpot", e.dashpot),
         ("friction", e.friction),
+        ("heating", e.heating),
     ]
 }
 
@@ -128,6 +132,11 @@ impl FrameStress {
             shear_work: get("shear_work")?,
             dashpot: get("dashpot")?,
             friction: get("friction")?,
+            // Recordings made before the heating counter existed replay without it.
+            heating: match m.get("energy.heating") {
+                None => f64::NAN,
+                Some(_) => get("heating")?,
+            },
         };
         Ok(Some(Self { stress: s, energy }))
     }
@@ -147,6 +156,11 @@ mod tests {
         f.to_metadata(&mut m);
         assert_eq!(FrameStress::from_metadata(&m).unwrap(), Some(f));
         assert_eq!(FrameStress::from_metadata(&HashMap::new()).unwrap(), None);
+        let mut old = m.clone();
+        old.remove("energy.heating");
+        let back = FrameStress::from_metadata(&old).unwrap().unwrap();
+        assert!(back.energy.heating.is_nan());
+        assert_eq!(back.energy.shear_work, f.energy.shear_work);
         m.insert("stress.normal".into(), "1,2".into());
         assert!(FrameStress::from_metadata(&m).is_err());
     }
