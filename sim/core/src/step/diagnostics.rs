@@ -147,34 +147,36 @@ pub fn stress(p: &Particles, domain: &PeriodicBox, diag: &[PairDiag]) -> StressP
 
 impl EnergyCounters {
     /// Adds one step of length `dt` with the per-pair diagnostics of its force evaluation.
-    pub fn add_pairs(&mut self, diag: &[PairDiag], dt: f64) {
-        let (mut w, mut d, mut t) = (0.0, 0.0, 0.0);
+    /// `rate` is the shear rate γ̇: the pair part −γ̇ Σ r_y F_x Δt of the viscous heating is summed
+    /// in the same pass ([`Self::add_heating`] adds the kinetic part).
+    pub fn add_pairs(&mut self, diag: &[PairDiag], dt: f64, rate: f64) {
+        let (mut w, mut d, mut t, mut yx) = (0.0, 0.0, 0.0, 0.0);
         for q in diag {
+            let fx = q.f_normal.x + q.f_tangential.x + q.f_cohesion.x;
             if q.jump != 0.0 {
-                w += q.jump * (q.f_normal.x + q.f_tangential.x + q.f_cohesion.x);
+                w += q.jump * fx;
             }
+            yx += q.r.y * fx;
             d -= q.p_dashpot;
             t += q.p_tangential;
         }
         self.shear_work += w * dt;
         self.dashpot += d * dt;
         self.tangential_work += t * dt;
+        self.heating -= rate * yx * dt;
     }
 
-    /// Adds one step of viscous heating −γ̇ [Σ m c_x c_y + Σ r_y F_x] Δt at the state the step
-    /// ends in (its velocities, and the pair forces of its evaluation); 0 without shear.
-    pub fn add_heating(&mut self, p: &Particles, domain: &PeriodicBox, diag: &[PairDiag], dt: f64) {
+    /// Adds the kinetic part −γ̇ Σ m c_x c_y Δt of one step of viscous heating, with the
+    /// velocities the step ends in (the pair part comes with [`Self::add_pairs`]); 0 without
+    /// shear.
+    pub fn add_heating(&mut self, p: &Particles, domain: &PeriodicBox, dt: f64) {
         let rate = domain.shear_rate();
         if rate == 0.0 {
             return;
         }
         let mut yx = 0.0;
         for ((x, v), m) in p.pos.iter().zip(&p.vel).zip(&p.mass) {
-            let c = domain.peculiar(x, v);
-            yx += m * c.x * c.y;
-        }
-        for q in diag {
-            yx += q.r.y * (q.f_normal.x + q.f_tangential.x + q.f_cohesion.x);
+            yx += m * (v.x - domain.streaming(x.y)) * v.y;
         }
         self.heating -= rate * yx * dt;
     }

@@ -282,7 +282,7 @@ impl Stepper {
         self.add_body(&world.particles);
         self.add_hydro(&world.particles);
         if let Some(c) = self.counters.as_mut() {
-            c.add_pairs(self.kernel.diagnostics(), dt);
+            c.add_pairs(self.kernel.diagnostics(), dt, world.domain.shear_rate());
             c.shear_work += crossing;
         }
         let t3 = Instant::now();
@@ -292,12 +292,7 @@ impl Stepper {
             integrate::half_kick(&mut world.particles, &self.forces, dt, torques);
         }
         if let Some(c) = self.counters.as_mut() {
-            c.add_heating(
-                &world.particles,
-                &world.domain,
-                self.kernel.diagnostics(),
-                dt,
-            );
+            c.add_heating(&world.particles, &world.domain, dt);
         }
         if let Some(f) = self.fluid.as_mut() {
             f.exchange(&world.particles, dt);
