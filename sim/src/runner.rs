@@ -413,14 +413,7 @@ fn frame_stress(b: &Built, tangential0: f64) -> Option<FrameStress> {
     let w = &b.world;
     let p = &w.particles;
     let e = b.stepper.kernel().energy(p, &w.domain);
-    let kinetic_peculiar = p
-        .pos
-        .iter()
-        .zip(&p.vel)
-        .zip(&p.mass)
-        .map(|((x, v), m)| 0.5 * m * w.domain.peculiar(x, v).norm_squared())
-        .sum::<f64>()
-        + p.kinetic_rotational();
+    let kinetic_peculiar = w.domain.kinetic_peculiar(p) + p.kinetic_rotational();
     Some(FrameStress {
         stress,
         energy: FrameEnergy {

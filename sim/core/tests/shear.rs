@@ -242,14 +242,9 @@ fn the_peculiar_energy_budget_closes_with_the_viscous_heating_in_an_agitated_flo
 /// energies [J].
 fn fluctuation_energy(b: &grains_core::scene::Built) -> f64 {
     let (w, p) = (&b.world, &b.world.particles);
-    let k: f64 = p
-        .pos
-        .iter()
-        .zip(&p.vel)
-        .zip(&p.mass)
-        .map(|((x, v), m)| 0.5 * m * w.domain.peculiar(x, v).norm_squared())
-        .sum();
-    k + p.kinetic_rotational() + b.stepper.kernel().energy(p, &w.domain).total()
+    w.domain.kinetic_peculiar(p)
+        + p.kinetic_rotational()
+        + b.stepper.kernel().energy(p, &w.domain).total()
 }
 
 /// Steady averages of a smooth non-cohesive shear run and their standard errors (from 10

@@ -15,7 +15,7 @@
 //! 1972; Allen & Tildesley 2017 §5.7.
 
 use super::{DomainError, PeriodicBox};
-use crate::state::Vec3;
+use crate::state::{Particles, Vec3};
 
 impl PeriodicBox {
     /// A box with sides `l` [m] sheared at `shear_rate` [1/s], offset 0 (time 0).
@@ -63,6 +63,17 @@ impl PeriodicBox {
     /// Peculiar velocity v' = v − γ̇ (y − L_y/2) x̂ [m/s] (ch4 §2.3).
     pub fn peculiar(&self, x: &Vec3, v: &Vec3) -> Vec3 {
         Vec3::new(v.x - self.streaming(x.y), v.y, v.z)
+    }
+
+    /// Translational kinetic energy with the peculiar velocities, Σ m v'²/2 [J] (the lab-frame
+    /// Σ m v²/2 without shear).
+    pub fn kinetic_peculiar(&self, p: &Particles) -> f64 {
+        p.pos
+            .iter()
+            .zip(&p.vel)
+            .zip(&p.mass)
+            .map(|((x, v), m)| 0.5 * m * self.peculiar(x, v).norm_squared())
+            .sum()
     }
 
     /// Maps a particle back into the box. Crossing y = L_y (y = 0) shifts x by −s (+s) and v_x by

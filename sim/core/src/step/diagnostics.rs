@@ -176,7 +176,8 @@ impl EnergyCounters {
         }
         let mut yx = 0.0;
         for ((x, v), m) in p.pos.iter().zip(&p.vel).zip(&p.mass) {
-            yx += m * (v.x - domain.streaming(x.y)) * v.y;
+            let c = domain.peculiar(x, v);
+            yx += m * c.x * c.y;
         }
         self.heating -= rate * yx * dt;
     }
