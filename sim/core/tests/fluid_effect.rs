@@ -219,3 +219,42 @@ fn a_filtered_coupling_keeps_momentum_and_closes_the_fluid_energy_budget() {
     let (a, b) = (fluid_budget(GAS, 400).2, fluid_budget(&filtered, 400).2);
     assert!((a - b).abs() > 1e-3 * a, "work {a:e} vs {b:e}");
 }
+
+#[test]
+fn a_one_way_fluid_stays_at_rest_while_the_koch_sangani_drag_cools_at_the_mean_field_rate() {
+    // two_way = false: the reaction is not spread, so the fluid keeps its initial rest; the
+    // drag alone (elastic spheres, no collisional loss) then brakes the particles at
+    // −dT/dt = (B* + A*√T) T of ch8 §4.1 for the Koch-Sangani closure. Over t* = 0.4 the
+    // energy the drag takes must match the mean field's to the statistical spread of ⟨|v|³⟩
+    // over 300 spheres (a few %); Tenneti's 8 % lower rate at Re_T0 = 3 does not (7 % off).
+    // ρ_s/ρ_f = 100 makes the drag ten times the ch8 case's, so the window holds a 20 % loss.
+    let text = GAS
+        .replace("restitution = 0.8", "restitution = 1.0")
+        .replace("k_star = 1.0e4", "k_star = 1.0e5")
+        .replace("density_ratio = 10.0", "density_ratio = 100.0")
+        .replace(
+            "re_t = 3.0",
+            "re_t = 3.0\nclosure = \"koch_sangani\"\ntwo_way = false",
+        )
+        .replace("steps = 4000", "duration = 0.4");
+    let mut b = build(&text);
+    let t0 = b.world.particles.temperature();
+    for _ in 0..b.steps {
+        b.stepper.step(&mut b.world, &mut ()).expect("stable");
+    }
+    let f = b.stepper.fluid().unwrap();
+    let fluid_speed = f.mean_velocity().norm();
+    let counters = f.counters();
+    assert_eq!(counters.drag_on_fluid, 0.0, "the fluid took work");
+    assert!(counters.fluid_steps > 0);
+    assert!(fluid_speed == 0.0, "fluid moved: {fluid_speed:e}");
+    // The energy the drag took from the particles against the mean field's loss 1 − T(t*)/T0.
+    let p = &b.world.particles;
+    let m_total: f64 = p.mass.iter().sum();
+    let t_star = b.world.time * t0.sqrt(); // D = 1
+    let got = -counters.drag_on_particles / (1.5 * m_total) / t0;
+    let (a, bb) = grains_core::fluid::drag::mean_field(0.2, 1.0, 100.0, 3.0);
+    let want = 1.0 - grains_core::fluid::drag::mean_field_temperature(a, bb, t_star);
+    println!("one-way drag to t* = {t_star:.3}: lost {got:.5} of T0, mean field {want:.5}");
+    assert!((got / want - 1.0).abs() < 0.03, "{got} vs {want}");
+}

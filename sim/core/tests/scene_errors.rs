@@ -166,4 +166,16 @@ fn fluid_keys_out_of_range_are_named() {
         &fluid_scene(&format!("{ok}drive_axis = \"w\"\ndrive_re = 30.0\n")),
         &["effects.fluid.drive_axis", "allowed: x, y, z"],
     );
+    // A drive holds the mean slip through the fluid's reaction; a one-way fluid has none.
+    check(
+        &fluid_scene(&format!(
+            "{ok}drive_re = 30.0
+two_way = false
+"
+        )),
+        &[
+            "effects.fluid.two_way",
+            "allowed: two_way = true with drive_re",
+        ],
+    );
 }

@@ -17,7 +17,16 @@ pub enum Closure {
     Beetstra,
     /// Tenneti, Garg and Subramaniam (2011), the PUReIBM correlation (0.1 ≤ φ ≤ 0.5, Re_m ≤ 300).
     Tenneti,
+    /// The fluctuation dissipation of the HCGSF mean field (ch8-9 §3.2, ch8 §4.1): Koch-Sangani
+    /// R_diss with the Wylie-Koch-Ladd finite-Re correction, per particle
+    /// F_d = 3πμDW [R_diss + c K |W|D/ν] with c = 3√(2π)/16, so that a Maxwellian of slips
+    /// (variance T per component) dissipates at exactly the rate (R_diss + K Re_T) of eq. 8.1.
+    KochSangani,
 }
+
+/// c of [`Closure::KochSangani`]: ⟨|W|³⟩ = 8√(2/π) T^{3/2} for a Maxwellian against the mean
+/// field's 3T · √T per particle, so c = 3/(8√(2/π)) = 3√(2π)/16.
+pub const KOCH_SANGANI_MAXWELL: f64 = 0.469_992_801_493_312_6;
 
 impl Closure {
     /// The dimensionless drag F(Re_m, φ).
@@ -43,6 +52,7 @@ impl Closure {
                 let f_phi_re = phi.powi(3) * re_m * (0.95 + 0.61 * phi.powi(3) / (e * e));
                 f_isol / e.powi(3) + f_phi + f_phi_re
             }
+            Self::KochSangani => (r_diss(phi) + KOCH_SANGANI_MAXWELL * k_re(phi) * re_m / e) / e,
         }
     }
 
@@ -83,6 +93,11 @@ impl DragAt {
                 5.81 * phi / e.powi(3) + 0.48 * phi.cbrt() / e.powi(4),
                 phi.powi(3) * (0.95 + 0.61 * phi.powi(3) / (e * e)),
             ],
+            Closure::KochSangani => [
+                r_diss(phi) / e,
+                KOCH_SANGANI_MAXWELL * k_re(phi) / (e * e),
+                0.0,
+            ],
         };
         Self { closure, phi, pre }
     }
@@ -95,6 +110,7 @@ impl DragAt {
             Closure::WenYu => (1.0 + 0.15 * re_power(re_m)) * p[0],
             Closure::Beetstra => self.closure.f(re_m, self.phi),
             Closure::Tenneti => (1.0 + 0.15 * re_power(re_m)) * p[0] + p[1] + p[2] * re_m,
+            Closure::KochSangani => p[0] + p[1] * re_m,
         }
     }
 
@@ -142,6 +158,8 @@ pub fn mean_field_temperature(a: f64, b: f64, t: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Vec3;
+    use std::f64::consts::PI;
 
     #[test]
     fn closures_give_the_check_values_of_ch8_9_at_phi_0_2() {
@@ -163,6 +181,7 @@ mod tests {
             Closure::WenYu,
             Closure::Beetstra,
             Closure::Tenneti,
+            Closure::KochSangani,
         ] {
             for phi in [0.05, 0.2, 0.45] {
                 let at = DragAt::new(c, phi);
@@ -182,6 +201,40 @@ mod tests {
             3.0 * std::f64::consts::PI * 1.2e-5 * 0.1 * 2.0,
             1e-18,
             "Stokes force",
+        );
+    }
+
+    #[test]
+    fn koch_sangani_dissipates_a_maxwellian_at_the_rate_of_the_mean_field() {
+        // F_d·W averaged over a Maxwellian of slips W (variance T per component) must equal
+        // 3πμD · 3T (R_diss + K Re_T), Re_T = D√T/ν: the rate of eq. 8.1 (ch8 §4.1). Radial
+        // quadrature of 4π s² f(s) F_d(s) s with the Maxwell density f.
+        let (rho_f, nu, d, phi) = (1.2, 1.5e-5, 1e-3, 0.2);
+        assert!((KOCH_SANGANI_MAXWELL - 3.0 * (2.0 * PI).sqrt() / 16.0).abs() < 1e-15);
+        for t in [1e-6, 4e-4, 1e-2] {
+            let sigma = f64::sqrt(t);
+            let (n, s_max) = (200_000, 12.0 * sigma);
+            let ds = s_max / n as f64;
+            let mut mean = 0.0;
+            for i in 1..n {
+                let s = i as f64 * ds;
+                let density =
+                    4.0 * PI * s * s * (-s * s / (2.0 * t)).exp() / (2.0 * PI * t).powf(1.5);
+                let f = Closure::KochSangani.force(Vec3::new(s, 0.0, 0.0), d, rho_f, nu, phi);
+                mean += density * f.x * s * ds;
+            }
+            let re_t = d * sigma / nu;
+            let want = 3.0 * PI * rho_f * nu * d * 3.0 * t * (r_diss(phi) + k_re(phi) * re_t);
+            assert!(
+                (mean / want - 1.0).abs() < 1e-9,
+                "T {t}: Re_T {re_t}, {mean} vs {want}"
+            );
+        }
+        // Stokes limit: 3πμD R_diss W.
+        close_to(
+            (1.0 - phi) * Closure::KochSangani.f(0.0, phi),
+            r_diss(phi),
+            1e-12,
         );
     }
 

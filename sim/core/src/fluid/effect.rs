@@ -112,6 +112,9 @@ pub struct FluidEffect {
     since: u64,
     elapsed: f64,
     counters: FluidCounters,
+    /// The fluid takes the particles' drag reaction (false: a fluid held at rest, the mean
+    /// field's own assumption, ch8 §4.1, a reference that does not conserve momentum).
+    two_way: bool,
 }
 
 impl FluidEffect {
@@ -153,7 +156,15 @@ impl FluidEffect {
             since: 0,
             elapsed: 0.0,
             counters: FluidCounters::default(),
+            two_way: true,
         }
+    }
+
+    /// Holds the fluid out of the particles' reaction (one-way coupling): the drag acts on the
+    /// particles only. A reference for the mean field of ch8 §4.1, whose drag brakes every
+    /// particle against a fluid at rest; the gas-solid model itself is two-way.
+    pub fn set_one_way(&mut self) {
+        self.two_way = false;
     }
 
     fn h(&self) -> f64 {
@@ -278,8 +289,10 @@ impl FluidEffect {
         let dt_f = self.elapsed;
         let cells = n * n * n;
         let mut f = [vec![0.0; cells], vec![0.0; cells], vec![0.0; cells]];
-        for (x, j) in p.pos.iter().zip(&self.impulse) {
-            spread(&mut f, x, &(-j / dt_f), n, h);
+        if self.two_way {
+            for (x, j) in p.pos.iter().zip(&self.impulse) {
+                spread(&mut f, x, &(-j / dt_f), n, h);
+            }
         }
         // The mean pressure gradient: the particles' drive (and weight) taken from the fluid.
         let m_p: f64 = p.mass.iter().sum();
@@ -305,15 +318,18 @@ impl FluidEffect {
         // The work of the spread reaction on the fluid over its step, trapezoid in time: the
         // spread and the interpolation are adjoint, and the parts of the force the projection
         // and the dealiasing remove do no work on the divergence-free, dealiased field.
-        let on_f: f64 = p
-            .pos
-            .iter()
-            .zip(&self.impulse)
-            .map(|(x, j)| {
-                let u = 0.5 * (interpolate(&u_before, x, n, h) + interpolate(u_after, x, n, h));
-                -j.dot(&u)
-            })
-            .sum();
+        let on_f: f64 = if self.two_way {
+            p.pos
+                .iter()
+                .zip(&self.impulse)
+                .map(|(x, j)| {
+                    let u = 0.5 * (interpolate(&u_before, x, n, h) + interpolate(u_after, x, n, h));
+                    -j.dot(&u)
+                })
+                .sum()
+        } else {
+            0.0
+        };
         self.counters.drag_on_fluid += on_f;
         let mean_after = self.mean_velocity();
         self.counters.viscous += 0.5 * (before + after) * dt_f;

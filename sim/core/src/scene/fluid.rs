@@ -30,7 +30,7 @@ struct FluidSpec {
     viscosity: Option<f64>,
     /// Thermal Reynolds number Re_T = √T0 D/ν > 0 (needs T0 > 0).
     re_t: Option<f64>,
-    /// Drag closure: stokes, wen_yu, beetstra or tenneti (default tenneti).
+    /// Drag closure: stokes, wen_yu, beetstra, tenneti or koch_sangani (default tenneti).
     closure: Option<Closure>,
     /// Undisturbed-velocity correction of the point particle (default true).
     correction: Option<bool>,
@@ -39,6 +39,9 @@ struct FluidSpec {
     filter_width: Option<f64>,
     /// Solid fraction the closure sees: mean (default) or local.
     fraction: Option<FractionSource>,
+    /// The fluid takes the particles' drag reaction (default true). false holds the fluid at
+    /// rest: the mean field's drag against a quiescent fluid (ch8 §4.1), a reference only.
+    two_way: Option<bool>,
     /// Courant number of the fluid step against the largest expected speed, in (0, 1]
     /// (default 0.2).
     cfl: Option<f64>,
@@ -295,7 +298,15 @@ impl Scene {
             fluid.set_filter(w);
         }
         let correction = mobility.is_some();
-        let effect = FluidEffect::new(
+        let two_way = spec.two_way.unwrap_or(true);
+        if !two_way && drive.is_some() {
+            return Err(self.err(
+                S,
+                Some("two_way"),
+                "a mean-slip drive needs the fluid to take the reaction; allowed: two_way = true with drive_re",
+            ));
+        }
+        let mut effect = FluidEffect::new(
             fluid,
             rho_f,
             closure,
@@ -305,6 +316,12 @@ impl Scene {
             drive,
             body,
         );
+        if !two_way {
+            effect.set_one_way();
+            table.warnings.push(
+                "two_way = false: the fluid takes no reaction and stays at rest (the mean field's assumption, ch8 §4.1); a reference run, momentum is not conserved".to_string(),
+            );
+        }
         let tau_p = rho_s * diam * diam / (18.0 * mu);
         let mut rows = vec![
             Resolved::new("rho_f", rho_f, "kg/m3", "ch8-9 §1.2"),
@@ -329,6 +346,7 @@ impl Scene {
                 "-",
                 "ch8-9 §3",
             ),
+            Resolved::new("two_way", f64::from(u8::from(two_way)), "-", "ch8-9 §3"),
         ];
         if t0 > 0.0 {
             let re_t0 = t0.sqrt() * diam / nu;
@@ -360,6 +378,11 @@ impl Scene {
             table.warnings.push(format!(
                 "phi = {phi:.3} is outside the 0.1-0.5 range the Tenneti closure was fitted on (ch8-9 §3.2)"
             ));
+        }
+        if closure == Closure::KochSangani && drive.is_some() {
+            table.warnings.push(
+                "the koch_sangani closure is the dissipation of velocity fluctuations about a fluid at rest (ch8 §4.1); with a mean slip (drive_re) it is outside its range, use tenneti or beetstra (ch8-9 §3.2)".to_string(),
+            );
         }
         if re_m > 300.0 {
             table.warnings.push(format!(
