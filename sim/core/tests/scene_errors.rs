@@ -168,14 +168,14 @@ fn fluid_keys_out_of_range_are_named() {
     );
     // A drive holds the mean slip through the fluid's reaction; a one-way fluid has none.
     check(
-        &fluid_scene(&format!(
-            "{ok}drive_re = 30.0
-two_way = false
-"
-        )),
+        &fluid_scene(&format!("{ok}drive_re = 30.0\ntwo_way = false\n")),
         &[
             "effects.fluid.two_way",
             "allowed: two_way = true with drive_re",
         ],
+    );
+    check(
+        &fluid_scene(&format!("{ok}two_way = false\ncorrection = true\n")),
+        &["effects.fluid.correction", "with two_way = false"],
     );
 }

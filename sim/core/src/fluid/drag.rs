@@ -129,8 +129,10 @@ pub fn g0(phi: f64) -> f64 {
 
 /// Koch-Sangani viscous dissipation factor R_diss(φ) with the lubrication cut-off ε_m = 0.01.
 pub fn r_diss(phi: f64) -> f64 {
+    // φ ln φ → 0 as φ → 0: a particle alone in its cells sees the isolated sphere's R = 1.
+    let phi_ln_phi = if phi > 0.0 { phi * phi.ln() } else { 0.0 };
     1.0 + 3.0 * (phi / 2.0).sqrt()
-        + 135.0 / 64.0 * phi * phi.ln()
+        + 135.0 / 64.0 * phi_ln_phi
         + 11.26 * phi * (1.0 - 5.1 * phi + 16.57 * phi * phi - 21.77 * phi.powi(3))
         - phi * g0(phi) * 0.01f64.ln()
 }
@@ -230,6 +232,9 @@ mod tests {
                 "T {t}: Re_T {re_t}, {mean} vs {want}"
             );
         }
+        // An empty neighbourhood (a local φ of 0) is the isolated Stokes sphere, not NaN.
+        close_to(r_diss(0.0), 1.0, 0.0);
+        close_to(Closure::KochSangani.f(0.0, 0.0), 1.0, 0.0);
         // Stokes limit: 3πμD R_diss W.
         close_to(
             (1.0 - phi) * Closure::KochSangani.f(0.0, phi),

@@ -297,7 +297,12 @@ impl FluidEffect {
         // The mean pressure gradient: the particles' drive (and weight) taken from the fluid.
         let m_p: f64 = p.mass.iter().sum();
         let carried = self.drive_impulse / dt_f + self.body.unwrap_or_else(Vec3::zeros);
-        let uniform = -carried * m_p / (l * l * l);
+        // A fluid held at rest (one-way) takes neither the reaction nor the carried weight.
+        let uniform = if self.two_way {
+            -carried * m_p / (l * l * l)
+        } else {
+            Vec3::zeros()
+        };
         let mean_u = self.mean_velocity();
         for a in 0..3 {
             for v in f[a].iter_mut() {

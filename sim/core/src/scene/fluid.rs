@@ -260,7 +260,17 @@ impl Scene {
                 ))
             }
         };
+        let two_way = spec.two_way.unwrap_or(true);
         let mobility = match spec.correction {
+            // A fluid at rest holds no disturbance of the particle's own to take out.
+            Some(true) if !two_way => {
+                return Err(self.err(
+                    S,
+                    Some("correction"),
+                    "a fluid held at rest (two_way = false) has no self-induced velocity to correct; allowed: correction = false with two_way = false",
+                ))
+            }
+            _ if !two_way => None,
             // The correction's self-mobility is that of the unfiltered trilinear kernel; a
             // filter wider than the cell already takes most of the particle's own disturbance
             // out of the velocity it sees.
@@ -298,7 +308,6 @@ impl Scene {
             fluid.set_filter(w);
         }
         let correction = mobility.is_some();
-        let two_way = spec.two_way.unwrap_or(true);
         if !two_way && drive.is_some() {
             return Err(self.err(
                 S,
