@@ -289,20 +289,17 @@ impl FluidEffect {
         let dt_f = self.elapsed;
         let cells = n * n * n;
         let mut f = [vec![0.0; cells], vec![0.0; cells], vec![0.0; cells]];
+        // The spread reaction, and the mean pressure gradient: the particles' drive (and weight)
+        // taken from the fluid. A fluid held at rest (one-way) takes neither.
+        let mut uniform = Vec3::zeros();
         if self.two_way {
             for (x, j) in p.pos.iter().zip(&self.impulse) {
                 spread(&mut f, x, &(-j / dt_f), n, h);
             }
+            let m_p: f64 = p.mass.iter().sum();
+            let carried = self.drive_impulse / dt_f + self.body.unwrap_or_else(Vec3::zeros);
+            uniform = -carried * m_p / (l * l * l);
         }
-        // The mean pressure gradient: the particles' drive (and weight) taken from the fluid.
-        let m_p: f64 = p.mass.iter().sum();
-        let carried = self.drive_impulse / dt_f + self.body.unwrap_or_else(Vec3::zeros);
-        // A fluid held at rest (one-way) takes neither the reaction nor the carried weight.
-        let uniform = if self.two_way {
-            -carried * m_p / (l * l * l)
-        } else {
-            Vec3::zeros()
-        };
         let mean_u = self.mean_velocity();
         for a in 0..3 {
             for v in f[a].iter_mut() {
