@@ -229,11 +229,10 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
         let share =
             |d: std::time::Duration| 100.0 * d.as_secs_f64() / tm.total().as_secs_f64().max(1e-12);
         println!(
-            "grains, {threads} thread(s): {:.3} s, {:.3e} particle-steps/s; kick {:.1}% drift {:.1}% forces {:.1}% kick2 {:.1}% guard {:.1}%, {} list rebuilds",
+            "grains, {threads} thread(s): {:.3} s, {:.3e} particle-steps/s; kick+drift {:.1}% forces {:.1}% kick2 {:.1}% guard {:.1}%, {} list rebuilds",
             secs,
             n as f64 * s.steps as f64 / secs,
-            share(tm.kick),
-            share(tm.drift),
+            share(tm.kick_drift),
             share(tm.forces),
             share(tm.kick2),
             share(tm.guard),

@@ -135,27 +135,44 @@ impl PeriodicBox {
     /// `floor` is kept for positions further out.
     #[inline(always)]
     pub fn wrap(&self, x: &mut Vec3) {
-        for k in 0..3 {
-            let (l, v) = (self.l[k], x[k]);
-            let w = if v < 0.0 {
-                let s = v + l;
-                if s < 0.0 {
-                    v - l * (v * self.inv_l[k]).floor()
-                } else {
-                    s
-                }
-            } else if v >= l {
-                let s = v - l;
-                if s >= l {
-                    v - l * (v * self.inv_l[k]).floor()
-                } else {
-                    s
-                }
+        // One branch for the common case, all three inside (non-short-circuit `&`: compares,
+        // not jumps); a wrapped coordinate is unchanged by `wrap_axis`, so this is exact.
+        let l = self.l;
+        let inside =
+            (x.x >= 0.0) & (x.x < l.x) & (x.y >= 0.0) & (x.y < l.y) & (x.z >= 0.0) & (x.z < l.z);
+        if inside {
+            return;
+        }
+        x.x = Self::wrap_axis(x.x, self.l.x, self.inv_l.x);
+        x.y = Self::wrap_axis(x.y, self.l.y, self.inv_l.y);
+        x.z = Self::wrap_axis(x.z, self.l.z, self.inv_l.z);
+    }
+
+    /// One coordinate into [0, L): one conditional shift, `floor` only when that is not enough.
+    #[inline(always)]
+    fn wrap_axis(v: f64, l: f64, inv_l: f64) -> f64 {
+        let w = if v < 0.0 {
+            let s = v + l;
+            if s < 0.0 {
+                v - l * (v * inv_l).floor()
             } else {
-                v
-            };
-            // A tiny negative input can round up to L; keep [0, L).
-            x[k] = if w >= l { 0.0 } else { w };
+                s
+            }
+        } else if v >= l {
+            let s = v - l;
+            if s >= l {
+                v - l * (v * inv_l).floor()
+            } else {
+                s
+            }
+        } else {
+            v
+        };
+        // A tiny negative input can round up to L; keep [0, L).
+        if w >= l {
+            0.0
+        } else {
+            w
         }
     }
 }

@@ -140,8 +140,18 @@ impl CellGrid {
                 _ => &[-1, 0, 1],
             }
         };
-        let wrap =
-            |a: usize, d: isize, n: usize| ((a as isize + d).rem_euclid(n as isize)) as usize;
+        // a + d is within [−1, n], so one conditional shift wraps it (an integer remainder
+        // here, 39 per particle, was most of the rebuild).
+        let wrap = |a: usize, d: isize, n: usize| {
+            let v = a as isize + d;
+            (if v < 0 {
+                v + n as isize
+            } else if v >= n as isize {
+                v - n as isize
+            } else {
+                v
+            }) as usize
+        };
         for &dz in offs(self.nc[2]) {
             let z = wrap(cz, dz, self.nc[2]);
             for &dy in offs(self.nc[1]) {

@@ -33,6 +33,14 @@ pub struct VerletList {
     range_at_build: f64,
     /// Number of builds so far.
     pub builds: u64,
+    /// Number of displacement scans so far (the skin tests the drift bound did not settle).
+    pub scans: u64,
+    /// An upper bound on every particle's displacement since the build [m], kept up to date
+    /// by [`Self::drifted`]; infinite when unknown (then the test scans the particles).
+    moved: f64,
+    /// Displacement bound of the drift since the last test [m]; None when positions may have
+    /// changed by other means since then.
+    pending: Option<f64>,
 }
 
 impl VerletList {
@@ -41,8 +49,17 @@ impl VerletList {
         Self {
             reach,
             skin,
+            moved: f64::INFINITY,
             ..Default::default()
         }
+    }
+
+    /// Tells the list that every particle moved by at most `max_step` [m] since the last
+    /// [`Self::needs_rebuild`] (the drift's max |v| Δt). Until the bound summed over the
+    /// drifts reaches skin/2 the unsheared test needs no scan, and it scans at the first step
+    /// the bound exceeds skin/2, so it rebuilds at exactly the step the scan alone would.
+    pub fn drifted(&mut self, max_step: f64) {
+        self.pending = Some(self.pending.unwrap_or(0.0) + max_step);
     }
 
     /// Number of listed pairs.
@@ -80,7 +97,9 @@ impl VerletList {
     /// √(1 − s + s²/2) (the worst case is r⁰ at 45° in the x-y plane), so an unlisted pair
     /// (|r⁰| ≥ R = 2 r_max + reach + skin) stays out of range while 2 max|d| < skin −
     /// R (1 − √(1 − s + s²/2)) (≈ skin − s R/2). γ̇ Δt is read off the offset: Δs / L_y.
-    pub fn needs_rebuild(&self, pos: &[Vec3], domain: &PeriodicBox) -> bool {
+    pub fn needs_rebuild(&mut self, pos: &[Vec3], domain: &PeriodicBox) -> bool {
+        // A displacement bound holds only for motion the drifts reported.
+        let drifted = self.pending.take();
         if self.pos_at_build.len() != pos.len() || self.builds == 0 {
             return true;
         }
@@ -103,16 +122,36 @@ impl VerletList {
                 return true;
             }
         }
+        if !domain.is_sheared() {
+            // Unsheared, |Δx_k| ≤ the sum of the drifts' max |v| Δt. The margin covers the
+            // rounding of x + v Δt and of the wrap (a few ulp of L per step).
+            match drifted {
+                Some(step) => {
+                    let ulp = 4.0 * f64::EPSILON * domain.lengths().max();
+                    self.moved += step * (1.0 + 1e-12) + ulp;
+                }
+                None => self.moved = f64::INFINITY,
+            }
+            if self.moved <= half {
+                return false;
+            }
+        }
         let lim = half * half;
         let mid = 0.5 * domain.lengths().y;
-        pos.par_iter()
+        self.scans += 1;
+        let d2 = pos
+            .par_iter()
             .zip(self.pos_at_build.par_iter())
             .with_min_len(4096)
-            .any(|(x, x0)| {
+            .map(|(x, x0)| {
                 let mut d = domain.min_image(x - x0);
                 d.x -= strain * (x0.y - mid);
-                d.norm_squared() > lim
+                d.norm_squared()
             })
+            .reduce(|| 0.0, f64::max);
+        // The scan's exact maximum is the bound from here on.
+        self.moved = d2.sqrt();
+        d2 > lim
     }
 
     /// Rebuilds the list. Returns, for each new pair, the index of the same pair in the old list
@@ -122,35 +161,50 @@ impl VerletList {
         let r_max = radius.iter().copied().fold(0.0, f64::max);
         let range = self.reach + self.skin;
         let grid = CellGrid::build(pos, domain, 2.0 * r_max + range);
-        let rows: Vec<Vec<u32>> = (0..n)
+        // Rows of blocks of particles, each block one flat buffer (no allocation per
+        // particle): the j > i in range, ascending, and the count of each row.
+        const BLOCK: usize = 1024;
+        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
-            .with_min_len(256)
-            .map(|i| {
+            .map(|b| {
+                let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
                 let mut js = Vec::new();
-                grid.for_each_near(i, |j| {
-                    let j = j as usize;
-                    if j > i {
-                        let d = domain.min_image(pos[i] - pos[j]);
-                        let lim = radius[i] + radius[j] + range;
-                        if d.norm_squared() < lim * lim {
-                            js.push(j as u32);
+                let mut counts = Vec::with_capacity(hi - lo);
+                for i in lo..hi {
+                    let s0 = js.len();
+                    grid.for_each_near(i, |j| {
+                        let j = j as usize;
+                        if j > i {
+                            let d = domain.min_image(pos[i] - pos[j]);
+                            let lim = radius[i] + radius[j] + range;
+                            if d.norm_squared() < lim * lim {
+                                js.push(j as u32);
+                            }
                         }
-                    }
-                });
-                js.sort_unstable();
-                js
+                    });
+                    js[s0..].sort_unstable();
+                    counts.push((js.len() - s0) as u32);
+                }
+                (js, counts)
             })
             .collect();
+        let rows = blocks.iter().flat_map(|(js, counts)| {
+            counts.iter().scan(0usize, move |at, &c| {
+                let r = &js[*at..*at + c as usize];
+                *at += c as usize;
+                Some(r)
+            })
+        });
 
         let old_row = std::mem::take(&mut self.row);
         let old_pj = std::mem::take(&mut self.pj);
         let mut row = Vec::with_capacity(n + 1);
         row.push(0u32);
-        let total: usize = rows.iter().map(Vec::len).sum();
+        let total: usize = blocks.iter().map(|(js, _)| js.len()).sum();
         let mut pi = Vec::with_capacity(total);
         let mut pj = Vec::with_capacity(total);
         let mut map = Vec::with_capacity(total);
-        for (i, js) in rows.iter().enumerate() {
+        for (i, js) in rows.enumerate() {
             // Merge-join with the old row of i (both sorted) to carry history over.
             let (mut a, b) = if old_row.len() == n + 1 {
                 (old_row[i] as usize, old_row[i + 1] as usize)
@@ -196,6 +250,7 @@ impl VerletList {
         self.pos_at_build.extend_from_slice(pos);
         self.offset_at_build = domain.offset();
         self.range_at_build = 2.0 * r_max + range;
+        self.moved = 0.0;
         self.builds += 1;
         map
     }
@@ -353,5 +408,75 @@ mod tests {
             );
             assert!(rebuilds * 3 < lab, "{rebuilds} vs {lab}");
         }
+    }
+
+    #[test]
+    fn the_drift_bound_rebuilds_at_the_same_steps_as_the_scan_and_scans_less() {
+        // A gas whose velocities change now and then (collisions), drifted in a periodic box:
+        // one list is told each drift's max |v| Δt, the other scans every step. Both must
+        // decide alike at every step, and every pair in range must stay listed.
+        let mut rnd = uniform(31337);
+        let (l, n, reach, skin) = (10.0, 500usize, 0.05, 0.2);
+        let domain = PeriodicBox::cube(l).unwrap();
+        let mut pos: Vec<Vec3> = (0..n)
+            .map(|_| Vec3::new(rnd() * l, rnd() * l, rnd() * l))
+            .collect();
+        let radius = vec![0.25; n];
+        let mut vel: Vec<Vec3> = (0..n)
+            .map(|_| Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5))
+            .collect();
+        let (mut bounded, mut scanned) =
+            (VerletList::new(reach, skin), VerletList::new(reach, skin));
+        let dt = 2e-3;
+        let mut rebuilds = 0;
+        for step in 0..3000 {
+            let mut fastest = 0.0f64;
+            for (x, v) in pos.iter_mut().zip(vel.iter_mut()) {
+                if rnd() > 0.97 {
+                    *v = Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 2.0;
+                }
+                fastest = fastest.max(v.norm());
+                *x += *v * dt;
+                domain.wrap(x);
+            }
+            if step > 0 {
+                bounded.drifted(fastest * dt);
+            }
+            let a = bounded.needs_rebuild(&pos, &domain);
+            let b = scanned.needs_rebuild(&pos, &domain);
+            assert_eq!(a, b, "step {step}: bound says {a}, scan says {b}");
+            if a {
+                bounded.build(&pos, &radius, &domain);
+                scanned.build(&pos, &radius, &domain);
+                rebuilds += 1;
+                continue;
+            }
+            let listed: std::collections::HashSet<(u32, u32)> = bounded
+                .pi
+                .iter()
+                .copied()
+                .zip(bounded.pj.iter().copied())
+                .collect();
+            for (i, j) in brute(&pos, &radius, &domain, reach) {
+                assert!(
+                    listed.contains(&(i, j)),
+                    "step {step}: ({i}, {j}) not listed"
+                );
+            }
+        }
+        println!(
+            "{rebuilds} rebuilds; scans: {} with the bound, {} without, in 3000 steps",
+            bounded.scans, scanned.scans
+        );
+        assert!(rebuilds > 10, "{rebuilds}");
+        assert!(bounded.scans * 4 < scanned.scans, "{} scans", bounded.scans);
+        // A test without a reported drift scans: the bound holds only for reported drifts.
+        let before = bounded.scans;
+        bounded.needs_rebuild(&pos, &domain);
+        assert_eq!(bounded.scans, before + 1);
+        // With one reported (zero) drift it is settled without a scan.
+        bounded.drifted(0.0);
+        assert!(!bounded.needs_rebuild(&pos, &domain));
+        assert_eq!(bounded.scans, before + 1);
     }
 }

@@ -1,6 +1,6 @@
 //! The time step: velocity Verlet for translation and rotation over the composed effects.
 //!
-//! A step reads as the algorithm (STYLE §2.4): half-kick → drift and wrap → pair forces
+//! A step reads as the algorithm (STYLE §2.4): half-kick fused with drift and wrap → pair forces
 //! (neighbour refresh inside, skin test) → body forces → half-kick → guard → contact events.
 //! Velocity-dependent forces (dashpots, tangential springs) see the half-step velocity, as in
 //! LAMMPS (ch2 §6). Each stage is timed; the totals are reported by [`Stepper::timers`].
@@ -253,16 +253,18 @@ impl Stepper {
         let dt = self.dt;
         let torques = self.kernel.torques();
         let t0 = Instant::now();
-        integrate::half_kick(&mut world.particles, &self.forces, dt, torques);
-        let t1 = Instant::now();
         // The sliding images are where they are at t + Δt (ch4 §1.5).
         world.domain.set_time(world.time + dt);
-        let crossing = integrate::drift(
+        let drift = integrate::kick_drift(
             &mut world.particles,
+            &self.forces,
             &world.domain,
             dt,
+            torques,
             self.counters.is_some(),
         );
+        let crossing = drift.gained;
+        self.kernel.drifted(drift.max_step);
         let predict = self.dashpot == DashpotVelocity::Predicted;
         if predict {
             self.old.force.clone_from(&self.forces.force);
@@ -308,7 +310,7 @@ impl Stepper {
             sink.contact(world.step, e);
         }
         let t5 = Instant::now();
-        self.timers.add(t0, t1, t2, t3, t4, t5, pairs.rebuilt);
+        self.timers.add(t0, t2, t3, t4, t5, pairs.rebuilt);
         verdict.map(|()| StepReport { pairs })
     }
 

@@ -109,6 +109,9 @@ pub trait PairKernel: Send + Sync {
         out: &mut Forces,
         events: Option<&mut Vec<ContactEvent>>,
     ) -> PairStats;
+    /// Every particle moved by at most `max_step` [m] since the last evaluation (the drift's
+    /// max |v| Δt); the neighbour list skips its skin scan while the summed bound allows.
+    fn drifted(&mut self, max_step: f64);
     /// Energies stored in the listed pairs at the current state.
     fn energy(&self, p: &Particles, domain: &PeriodicBox) -> PairEnergy;
     /// Resolved parameters of every composed law.
@@ -333,6 +336,44 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         r
     }
 
+    /// Sums the pair slots into the particles. A sparse list (a dilute gas: most particles
+    /// have no listed pair) is scattered, a dense one gathered per particle in parallel; both
+    /// add each particle's pairs in the same order (its row, then the transposed pairs, each
+    /// ascending), so the forces are bit for bit the same either way and for any thread count.
+    fn sum_pairs(&self, p: &Particles, out: &mut Forces) {
+        if 4 * self.list.len() < p.len() {
+            self.scatter(p, out);
+        } else {
+            self.gather(p, out);
+        }
+        if out.by_kind.is_some() {
+            self.gather_kinds(out);
+        }
+    }
+
+    fn scatter(&self, p: &Particles, out: &mut Forces) {
+        out.force.fill(Vec3::zeros());
+        if T::ACTIVE {
+            out.torque.fill(Vec3::zeros());
+        }
+        let l = &self.list;
+        // Rows first (pair order is row order), then the transposed pairs: the gather's order.
+        for (o, &i) in self.out.iter().zip(&l.pi) {
+            let i = i as usize;
+            out.force[i] += o.0;
+            if T::ACTIVE {
+                out.torque[i] += o.1.on(p.radius[i]);
+            }
+        }
+        for (o, &j) in self.out.iter().zip(&l.pj) {
+            let j = j as usize;
+            out.force[j] -= o.0;
+            if T::ACTIVE {
+                out.torque[j] += o.1.on(p.radius[j]);
+            }
+        }
+    }
+
     fn gather(&self, p: &Particles, out: &mut Forces) {
         let l = &self.list;
         let pairs = &self.out;
@@ -360,8 +401,15 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                     }
                 }
                 *f = fk;
-                *t = tk;
+                // Without a tangential law the torques stay zero and are never written.
+                if T::ACTIVE {
+                    *t = tk;
+                }
             });
+    }
+
+    fn gather_kinds(&self, out: &mut Forces) {
+        let l = &self.list;
         if let Some(kf) = out.by_kind.as_mut() {
             let kinds = &self.kinds;
             for (slot, buf) in [&mut kf.contact, &mut kf.cohesion, &mut kf.friction]
@@ -414,6 +462,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         if rebuilt {
             self.rebuild(p, domain);
         }
+
         let split = out.by_kind.is_some();
         if split {
             self.kinds.resize(self.list.len(), [Vec3::zeros(); 3]);
@@ -517,8 +566,12 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
             }
         }
         self.now = std::mem::replace(&mut self.touching, now);
-        self.gather(p, out);
+        self.sum_pairs(p, out);
         stats
+    }
+
+    fn drifted(&mut self, max_step: f64) {
+        self.list.drifted(max_step);
     }
 
     fn energy(&self, p: &Particles, domain: &PeriodicBox) -> PairEnergy {
@@ -624,5 +677,54 @@ fn worst_of(a: (f64, usize), b: (f64, usize)) -> (f64, usize) {
         b
     } else {
         a
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::effects::lsd::Lsd;
+    use crate::effects::tangential_spring::{CapForce, TangentialSpring};
+    use crate::rng::Rng;
+
+    #[test]
+    fn the_scatter_and_the_gather_sum_the_pairs_bit_for_bit_alike() {
+        // Overlapping frictional spheres (spacing 0.97 D on a jittered lattice) with random
+        // velocities and spins: every particle has row and transposed pairs, forces and
+        // torques. The sparse path (scatter) and the dense one (gather) must agree exactly.
+        let mut rng = Rng::new(9);
+        let (side, a) = (6usize, 0.97);
+        let domain = PeriodicBox::cube(side as f64 * a).unwrap();
+        let mut p = Particles::with_capacity(side.pow(3));
+        for k in 0..side.pow(3) {
+            let c = Vec3::new(
+                (k % side) as f64,
+                ((k / side) % side) as f64,
+                (k / 36) as f64,
+            );
+            let jitter = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 0.02;
+            p.push(k as u64, 0, c * a + jitter, 0.5, 1.0);
+        }
+        for (v, w) in p.vel.iter_mut().zip(p.omega.iter_mut()) {
+            *v = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - Vec3::repeat(0.5);
+            *w = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - Vec3::repeat(0.5);
+        }
+        let friction = TangentialSpring {
+            mu: 0.5,
+            k_t: 2.0 / 7.0 * 1e5,
+            b_t: 0.0,
+            cap: CapForce::Contact,
+            hertzian: false,
+        };
+        let mut k = Pair::new(Lsd::with_restitution(1e5, 0.7), (), friction, 0.1);
+        let mut f = Forces::new(p.len(), false);
+        let stats = k.compute(&p, &domain, 1e-4, &mut f, None);
+        assert!(stats.contacts > 2 * p.len(), "{} contacts", stats.contacts);
+        let (mut a, mut b) = (Forces::new(p.len(), false), Forces::new(p.len(), false));
+        k.scatter(&p, &mut a);
+        k.gather(&p, &mut b);
+        assert_eq!(a.force, b.force);
+        assert_eq!(a.torque, b.torque);
+        assert!(a.torque.iter().all(|t| t.norm() > 0.0));
     }
 }

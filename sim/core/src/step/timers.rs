@@ -5,10 +5,8 @@ use std::time::{Duration, Instant};
 /// Accumulated time per stage.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StageTimers {
-    /// First half-kick.
-    pub kick: Duration,
-    /// Drift and wrap.
-    pub drift: Duration,
+    /// First half-kick fused with the drift and wrap (one pass over the particles).
+    pub kick_drift: Duration,
     /// Pair forces including neighbour refresh, and body forces.
     pub forces: Duration,
     /// Second half-kick and clock.
@@ -26,15 +24,13 @@ impl StageTimers {
     pub(super) fn add(
         &mut self,
         t0: Instant,
-        t1: Instant,
         t2: Instant,
         t3: Instant,
         t4: Instant,
         t5: Instant,
         rebuilt: bool,
     ) {
-        self.kick += t1 - t0;
-        self.drift += t2 - t1;
+        self.kick_drift += t2 - t0;
         self.forces += t3 - t2;
         self.kick2 += t4 - t3;
         self.guard += t5 - t4;
@@ -44,6 +40,6 @@ impl StageTimers {
 
     /// Total timed wall time.
     pub fn total(&self) -> Duration {
-        self.kick + self.drift + self.forces + self.kick2 + self.guard
+        self.kick_drift + self.forces + self.kick2 + self.guard
     }
 }
