@@ -336,12 +336,14 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         r
     }
 
-    /// Sums the pair slots into the particles. A sparse list (a dilute gas: most particles
-    /// have no listed pair) is scattered, a dense one gathered per particle in parallel; both
+    /// Sums the pair slots into the particles. A sparse list (fewer pairs than particles, a
+    /// dilute gas: most particles have no listed pair) is scattered in two sequential passes
+    /// (about 1 ns per pair), a dense one gathered per particle in parallel (2.6 ns per
+    /// particle on one thread, whatever its pairs); both
     /// add each particle's pairs in the same order (its row, then the transposed pairs, each
     /// ascending), so the forces are bit for bit the same either way and for any thread count.
     fn sum_pairs(&self, p: &Particles, out: &mut Forces) {
-        if 4 * self.list.len() < p.len() {
+        if self.list.len() < p.len() {
             self.scatter(p, out);
         } else {
             self.gather(p, out);
