@@ -22,6 +22,7 @@ pub mod effects;
 pub mod fluid;
 pub mod init;
 pub mod neighbours;
+mod par;
 pub mod rng;
 pub mod scene;
 pub mod state;

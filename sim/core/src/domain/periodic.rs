@@ -143,9 +143,9 @@ impl PeriodicBox {
         if inside {
             return;
         }
-        x.x = Self::wrap_axis(x.x, self.l.x, self.inv_l.x);
-        x.y = Self::wrap_axis(x.y, self.l.y, self.inv_l.y);
-        x.z = Self::wrap_axis(x.z, self.l.z, self.inv_l.z);
+        x.x = Self::wrap_axis(x.x, l.x, self.inv_l.x);
+        x.y = Self::wrap_axis(x.y, l.y, self.inv_l.y);
+        x.z = Self::wrap_axis(x.z, l.z, self.inv_l.z);
     }
 
     /// One coordinate into [0, L): one conditional shift, `floor` only when that is not enough.

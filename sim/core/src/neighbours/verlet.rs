@@ -142,7 +142,7 @@ impl VerletList {
         let d2 = pos
             .par_iter()
             .zip(self.pos_at_build.par_iter())
-            .with_min_len(4096)
+            .with_min_len(crate::par::light_min_len(pos.len()))
             .map(|(x, x0)| {
                 let mut d = domain.min_image(x - x0);
                 d.x -= strain * (x0.y - mid);

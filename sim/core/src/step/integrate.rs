@@ -2,22 +2,9 @@
 
 use super::forces::Forces;
 use crate::domain::PeriodicBox;
+use crate::par::light_min_len as min_len;
 use crate::state::Particles;
 use rayon::prelude::*;
-
-/// Below this many particles a pass over them runs on the calling thread: it takes a few tens
-/// of µs, about what waking a second thread costs on this class of machine (a 2-core VM:
-/// the parallel second half-kick of the 19,683-sphere gas took 48 µs against 23 µs alone).
-const SERIAL_BELOW: usize = 32_768;
-
-/// Smallest piece a parallel pass over `n` particles is split into.
-fn min_len(n: usize) -> usize {
-    if n < SERIAL_BELOW {
-        n.max(1)
-    } else {
-        4096
-    }
-}
 
 /// v += F/m Δt/2 and, when the laws exert torques, ω += τ/I Δt/2 (without torques ω is
 /// constant, so skipping it is exact).
@@ -66,78 +53,68 @@ pub(super) fn kick_drift(
     torques: bool,
     count: bool,
 ) -> Drift {
-    let h = 0.5 * dt;
     if torques {
-        kick_omega(p, f, h);
+        kick_omega(p, f, 0.5 * dt);
     }
-    let sheared = domain.is_sheared();
-    if sheared && count {
-        let mut gained = 0.0;
-        let mut fastest = 0.0f64;
-        for (((x, v), m), (fk, im)) in p
-            .pos
-            .iter_mut()
-            .zip(p.vel.iter_mut())
-            .zip(&p.mass)
-            .zip(f.force.iter().zip(&p.inv_mass))
-        {
-            *v += fk * (im * h);
-            fastest = fastest.max(v.norm_squared());
-            *x += *v * dt;
-            let vx = v.x;
-            let jump = domain.wrap_moving(x, v);
-            if jump != 0.0 {
-                gained += m * jump * (vx + 0.5 * jump);
-            }
-        }
-        return Drift::new(gained, fastest, dt);
-    }
-    let fastest = if sheared {
-        kick_drift_chunks::<true>(p, f, domain, dt)
-    } else {
-        kick_drift_chunks::<false>(p, f, domain, dt)
+    let (fastest, gained) = match (domain.is_sheared(), count) {
+        (true, true) => kick_drift_chunks::<true, true>(p, f, domain, dt),
+        (true, false) => kick_drift_chunks::<true, false>(p, f, domain, dt),
+        (false, _) => kick_drift_chunks::<false, false>(p, f, domain, dt),
     };
-    Drift::new(0.0, fastest, dt)
+    Drift {
+        gained,
+        max_step: fastest.sqrt() * dt,
+    }
 }
 
-/// The parallel fused kick and drift, one loop per kind of box (`SHEARED`: the sliding
-/// boundary shifts v_x of a crossing particle); returns the largest |v|² of the pass.
-fn kick_drift_chunks<const SHEARED: bool>(
+/// The fused kick and drift, one loop per kind of box (`SHEARED`: the sliding boundary shifts
+/// v_x of a crossing particle) and per use of the jumps (`COUNT`: their kinetic energy is
+/// summed, in index order on the calling thread). Returns the largest |v|² of the pass and the
+/// energy the jumps added (0 unless counted).
+fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool>(
     p: &mut Particles,
     f: &Forces,
     domain: &PeriodicBox,
     dt: f64,
-) -> f64 {
+) -> (f64, f64) {
     // Explicit chunks keep the inner loop plain (no iterator adapters between the loads and
-    // the stores); the maximum is the same for any split.
-    let chunk = min_len(p.len());
+    // the stores); the maximum is the same for any split, and a counted pass is one chunk.
+    let chunk = if COUNT {
+        p.len().max(1)
+    } else {
+        min_len(p.len())
+    };
     let h = 0.5 * dt;
     p.pos
         .par_chunks_mut(chunk)
         .zip(p.vel.par_chunks_mut(chunk))
         .zip(f.force.par_chunks(chunk).zip(p.inv_mass.par_chunks(chunk)))
-        .map(|((xs, vs), (fs, ims))| {
-            let mut fastest = 0.0f64;
-            for k in 0..xs.len().min(vs.len()).min(fs.len()).min(ims.len()) {
-                let v = vs[k] + fs[k] * (ims[k] * h);
+        .zip(p.mass.par_chunks(chunk))
+        .map(|(((xs, vs), (fs, ims)), ms)| {
+            let (mut fastest, mut gained) = (0.0f64, 0.0);
+            let n = xs.len().min(vs.len()).min(fs.len()).min(ims.len());
+            for k in 0..n.min(ms.len()) {
+                let mut v = vs[k] + fs[k] * (ims[k] * h);
                 let s = v.norm_squared();
                 if s > fastest {
                     fastest = s;
                 }
                 let mut x = xs[k] + v * dt;
                 if SHEARED {
-                    let mut v = v;
-                    domain.wrap_moving(&mut x, &mut v);
-                    vs[k] = v;
+                    let vx = v.x;
+                    let jump = domain.wrap_moving(&mut x, &mut v);
+                    if COUNT && jump != 0.0 {
+                        gained += ms[k] * jump * (vx + 0.5 * jump);
+                    }
                 } else {
                     domain.wrap(&mut x);
-                    vs[k] = v;
                 }
+                vs[k] = v;
                 xs[k] = x;
             }
-            fastest
+            (fastest, gained)
         })
-        .reduce(|| 0.0, f64::max)
+        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1 + b.1))
 }
 
 /// What the fused kick and drift report.
@@ -147,15 +124,6 @@ pub(super) struct Drift {
     pub gained: f64,
     /// Largest displacement of the drift, max |v| Δt [m].
     pub max_step: f64,
-}
-
-impl Drift {
-    fn new(gained: f64, fastest_sq: f64, dt: f64) -> Self {
-        Self {
-            gained,
-            max_step: fastest_sq.sqrt() * dt,
-        }
-    }
 }
 
 /// Replaces a predicted kick by the true one: v += (F_new − F_old)/m Δt/2 (and for ω).
@@ -174,7 +142,6 @@ pub(super) fn correct_kick(p: &mut Particles, new: &Forces, old: &Forces, dt: f6
     if !torques {
         return;
     }
-    let m = min_len(p.len());
     p.omega
         .par_iter_mut()
         .zip(&new.torque)
