@@ -179,3 +179,31 @@ fn inelastic_gas_never_gains_energy() {
         let _ = GuardConfig::default();
     }
 }
+
+/// The predicted dashpot velocity keeps the previous forces (24 bytes per particle), and the
+/// previous torques only when a law exerts torques: measured as the step's heap beside the same
+/// scene on the half-step velocity, after one step from the same state.
+#[test]
+fn the_predicted_dashpot_keeps_the_previous_torques_only_with_friction() {
+    let extra = |friction: &str| {
+        let heap = |dashpot: &str| {
+            let text = format!(
+                "seed = 4\n[domain]\nsolid_fraction = 0.2\n[particles]\ncount = 500\ndiameter = 1.0\nmass = 1.0\n\
+                 [initial]\ntemperature = 1.0\n[effects.contact]\nmodel = \"lsd\"\nstiffness = 1e5\nrestitution = 0.7\n\
+                 {friction}[time]\nsteps = 1\ndashpot_velocity = \"{dashpot}\"\n"
+            );
+            let mut b = Scene::parse("dashpot.toml", &text)
+                .unwrap()
+                .build()
+                .unwrap();
+            b.stepper.step(&mut b.world, &mut ()).unwrap();
+            b.stepper.heap_bytes()
+        };
+        (heap("predicted") - heap("half_step")) / 500
+    };
+    assert_eq!(extra(""), 24);
+    assert_eq!(
+        extra("[effects.friction]\nmodel = \"tangential_spring\"\nmu = 0.3\n"),
+        48
+    );
+}

@@ -268,7 +268,10 @@ impl Stepper {
         let predict = self.dashpot == DashpotVelocity::Predicted;
         if predict {
             self.old.force.clone_from(&self.forces.force);
-            self.old.torque.clone_from(&self.forces.torque);
+            // Without torques ω is never kicked, so the old torques are never read.
+            if torques {
+                self.old.torque.clone_from(&self.forces.torque);
+            }
             integrate::half_kick(&mut world.particles, &self.old, dt, torques);
         }
         let t2 = Instant::now();
