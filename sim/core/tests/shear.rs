@@ -256,17 +256,17 @@ fn bagnold_run(n: usize, rate: f64, k: f64, warm: f64, strain: f64, seed: u64) -
     steady_stress(&text, rate, warm)
 }
 
-/// τ/(ρD²γ̇²), T/(γ̇D)², P/(ρD²γ̇²) (D = 1) averaged from strain `warm` to the end of the scene
-/// `text`, each with its standard error from 10 block means.
-fn steady_stress(text: &str, rate: f64, warm: f64) -> [(f64, f64); 3] {
+/// (strain, [τ/(ρD²γ̇²), T/(γ̇D)², P/(ρD²γ̇²)]) (D = 1) every 0.05 strain from the start of the
+/// scene `text`.
+fn scaled_samples(text: &str, rate: f64) -> Vec<(f64, [f64; 3])> {
     let mut b = Scene::parse("steady.toml", text).unwrap().build().unwrap();
     let every = ((0.05 / (rate * b.stepper.dt)) as u64).max(1);
     let rho = b.world.particles.mass[0] / (std::f64::consts::PI / 6.0);
     let s2 = rho * rate * rate;
-    let mut samples: Vec<[f64; 3]> = Vec::new();
+    let mut samples = Vec::new();
     for s in 0..b.steps {
         b.stepper.step(&mut b.world, &mut ()).unwrap();
-        if b.world.time * rate >= warm && s % every == 0 {
+        if s % every == 0 {
             let st = b.stepper.stress(&b.world).unwrap().total();
             let w = &b.world;
             let t = w
@@ -277,13 +277,33 @@ fn steady_stress(text: &str, rate: f64, warm: f64) -> [(f64, f64); 3] {
                 .map(|(x, v)| w.domain.peculiar(x, v).norm_squared())
                 .sum::<f64>()
                 / (3.0 * w.particles.len() as f64);
-            samples.push([
-                -st[0][1] / s2,
-                t / (rate * rate),
-                (st[0][0] + st[1][1] + st[2][2]) / 3.0 / s2,
-            ]);
+            samples.push((
+                w.time * rate,
+                [
+                    -st[0][1] / s2,
+                    t / (rate * rate),
+                    (st[0][0] + st[1][1] + st[2][2]) / 3.0 / s2,
+                ],
+            ));
         }
     }
+    samples
+}
+
+/// τ/(ρD²γ̇²), T/(γ̇D)², P/(ρD²γ̇²) averaged from strain `warm` to the end of the scene `text`,
+/// each with its standard error from 10 block means.
+fn steady_stress(text: &str, rate: f64, warm: f64) -> [(f64, f64); 3] {
+    block_means(&scaled_samples(text, rate), warm)
+}
+
+/// The means of [`scaled_samples`] from strain `warm` on, each with its standard error from 10
+/// block means.
+fn block_means(samples: &[(f64, [f64; 3])], warm: f64) -> [(f64, f64); 3] {
+    let samples: Vec<[f64; 3]> = samples
+        .iter()
+        .filter(|(strain, _)| *strain >= warm)
+        .map(|(_, x)| *x)
+        .collect();
     let blocks = 10;
     let per = samples.len() / blocks;
     std::array::from_fn(|k| {
@@ -320,8 +340,8 @@ fn bagnold_scaling_holds_between_shear_rates_a_factor_4_apart() {
 #[test]
 fn the_ch2_s7_invariance_holds_gamma_dot_over_100_with_a_and_k_over_1e4() {
     // ch2 §7: the dimensionless groups of a cohesive shear (Ha_γ̇ ∝ A/γ̇², k* ∝ k/γ̇², ε, D/d0)
-    // are unchanged when γ̇ → γ̇/100, A → A/1e4, k → k/1e4, so the scaled stress must be the
-    // same within its statistical error. Given dimensionally (hamaker, stiffness), not through
+    // are unchanged when γ̇ → γ̇/100, A → A/1e4, k → k/1e4, so the scaled stress and temperature
+    // must be the same. Given dimensionally (hamaker, stiffness), not through
     // ha0 or k_star, so the scene resolves each run on its own.
     let cohesive = |rate: f64, a: f64, k: f64| {
         scene(
@@ -345,20 +365,47 @@ fn the_ch2_s7_invariance_holds_gamma_dot_over_100_with_a_and_k_over_1e4() {
     );
     let built = Scene::parse("probe.toml", &probe).unwrap().build().unwrap();
     let a = built.table.get("A").expect("resolved Hamaker constant A");
-    let fast = steady_stress(&cohesive(1.0, a, 1e5), 1.0, 5.0);
+    let fast_text = cohesive(1.0, a, 1e5);
     // The initial thermal velocities scale with γ̇ too.
     let slow_text =
         cohesive(0.01, a * 1e-4, 10.0).replace("temperature = 0.01", "temperature = 1e-6");
     assert!(slow_text.contains("temperature = 1e-6"));
-    let slow = steady_stress(&slow_text, 0.01, 5.0);
-    println!(
-        "A = {a:e}; tau*, T*, P* (mean, s.e.): gamma_dot = 1 {fast:?}, gamma_dot = 0.01 {slow:?}"
+    let (fs, ss) = (
+        scaled_samples(&fast_text, 1.0),
+        scaled_samples(&slow_text, 0.01),
     );
-    for k in 0..3 {
-        let ((x, sx), (y, sy)) = (fast[k], slow[k]);
-        assert!(
-            (x - y).abs() < 3.0 * (sx * sx + sy * sy).sqrt(),
-            "quantity {k}: {x} ± {sx} vs {y} ± {sy}"
-        );
+    assert_eq!(fs.len(), ss.len());
+    // In exact arithmetic the two runs are one trajectory in scaled units, so the scaled stress
+    // and temperature agree sample by sample until the chaos of the collisions has grown the
+    // rounding differences (about 1e-16 at the start, 1e-11 at strain 0.35, of order one by
+    // strain 1). Up to strain 0.35 the lattice has collapsed into a contact network (τ* up to
+    // 180 at strain 0.3), so every law and every scaled constant has entered: a constant that
+    // did not scale would show at order one here.
+    let mut checked = 0;
+    for ((g, x), (h, y)) in fs.iter().zip(&ss) {
+        if *g > 0.35 {
+            break;
+        }
+        assert!((g - h).abs() < 1e-9, "sample strains {g} and {h}");
+        for k in 0..3 {
+            let scale = x[k].abs().max(y[k].abs());
+            assert!(
+                (x[k] - y[k]).abs() <= 1e-9 * scale + 1e-15,
+                "strain {g:.2}, quantity {k}: {} vs {}",
+                x[k],
+                y[k]
+            );
+        }
+        checked += 1;
     }
+    assert!(checked >= 7, "{checked} samples up to strain 0.35");
+    assert!(fs.iter().take(checked).any(|(_, x)| x[0] > 100.0));
+    // The steady windows (strain 5-15) are printed, not asserted: beyond strain 1 the two runs
+    // are independent realisations, and 10 block means of one 500-sphere run underestimate the
+    // run-to-run spread (T* 0.203-0.227 over four summation orders of the same scene against
+    // block errors of 0.002-0.003).
+    let (fast, slow) = (block_means(&fs, 5.0), block_means(&ss, 5.0));
+    println!(
+        "A = {a:e}; up to strain 0.35 equal to 1e-9 ({checked} samples); steady tau*, T*, P* (mean, block s.e.): gamma_dot = 1 {fast:?}, gamma_dot = 0.01 {slow:?}"
+    );
 }

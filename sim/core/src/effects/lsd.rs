@@ -70,7 +70,12 @@ impl Lsd {
     /// Dashpot coefficient b of a pair with reduced mass `m_eff` [N s/m].
     #[inline(always)]
     pub fn b(&self, m_eff: f64) -> f64 {
-        self.b_fixed + self.two_zeta_sqrt_k * m_eff.sqrt()
+        // A fixed dashpot needs no square root per pair (the same value: b_fixed + 0).
+        if self.two_zeta_sqrt_k == 0.0 {
+            self.b_fixed
+        } else {
+            self.b_fixed + self.two_zeta_sqrt_k * m_eff.sqrt()
+        }
     }
 
     /// Non-cohesive restitution of a pair, ε = exp(−b t_c/(2 m_r)) (ch2 §5.1); 0 if overdamped.

@@ -143,11 +143,16 @@ impl TangentialLaw for TangentialSpring {
         }
         .abs();
         let f_max = self.mu * f_n;
-        let f_mag = f.norm();
-        if f_mag > f_max {
-            f *= if f_mag > 0.0 { f_max / f_mag } else { 0.0 };
-            if kt > 0.0 {
-                u = -(f + g.v_t * self.b_t) / kt;
+        // Sticking contacts (|F| clearly below the cap) skip the square root; the margin
+        // leaves every force within rounding of the cap to the exact test.
+        let f2 = f.norm_squared();
+        if f2 > f_max * f_max * (1.0 - 1e-12) {
+            let f_mag = f2.sqrt();
+            if f_mag > f_max {
+                f *= if f_mag > 0.0 { f_max / f_mag } else { 0.0 };
+                if kt > 0.0 {
+                    u = -(f + g.v_t * self.b_t) * (1.0 / kt);
+                }
             }
         }
         h.u = u;

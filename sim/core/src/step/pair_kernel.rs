@@ -1,9 +1,11 @@
 //! The composed pair loop `Pair<N, C, T>`: one monomorphised kernel per combination of laws.
 //!
 //! Per step: refresh the Verlet list if the skin is used up (carrying contact history across),
-//! evaluate every listed pair in parallel into its own slot, then gather per particle in a fixed
-//! order (row pairs ascending, then transposed pairs ascending). The sum order never depends on
-//! the thread count, so runs are bit-identical for any number of threads.
+//! then evaluate the listed pairs chunk by chunk. A chunk is a run of particles (set by N alone)
+//! with their rows of pairs; it adds each pair force straight into its own particles and keeps
+//! the forces on particles of later chunks aside, and those are added after all chunks, chunk by
+//! chunk. The sum order never depends on the thread count, so runs are bit-identical for any
+//! number of threads.
 
 use super::forces::Forces;
 use crate::domain::PeriodicBox;
@@ -148,14 +150,140 @@ pub struct Pair<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> {
     touching: Vec<bool>,
     /// Scratch for this step's contact flags (swapped with `touching`, never reallocated).
     now: Vec<bool>,
-    out: Vec<(Vec3, T::Torque)>,
+    /// Per chunk, its pair forces on particles of later chunks (capacity kept across steps).
+    spills: Vec<Vec<Spill<T::Torque>>>,
     kinds: Vec<[Vec3; 3]>,
+    /// Fewer listed pairs than this run the chunks on the calling thread.
+    serial_below: usize,
     diag_on: bool,
     diag: Vec<PairDiag>,
 }
 
+/// Particles per chunk of the pair sum (at least two chunks): set by N alone, never by the thread
+/// count. Pairs whose second particle lies in a later chunk are kept aside (a few per cent of
+/// them at this size in a spatially sorted dense packing).
+const CHUNK: usize = 4096;
+
+/// Below this many listed pairs the chunks run one after the other on the calling thread (the
+/// same chunks in the same order, so the same forces): waking a second thread costs more.
+const SERIAL_PAIRS_BELOW: usize = 8192;
+
+/// A pair force on a particle of a later chunk, added once every chunk is done.
+#[derive(Debug, Clone, Copy)]
+struct Spill<Tq> {
+    j: u32,
+    /// Force on the first particle of the pair (the second gets −f).
+    f: Vec3,
+    torque: Tq,
+}
+
+/// What one run of chunks saw.
+#[derive(Debug, Clone, Copy)]
+struct ChunkStats {
+    contacts: usize,
+    began: usize,
+    ended: usize,
+    /// Largest overlap and its pair index (lowest index among ties).
+    worst: (f64, usize),
+}
+
+impl ChunkStats {
+    const NONE: Self = Self {
+        contacts: 0,
+        began: 0,
+        ended: 0,
+        worst: (0.0, 0),
+    };
+
+    fn merge(self, b: Self) -> Self {
+        Self {
+            contacts: self.contacts + b.contacts,
+            began: self.began + b.began,
+            ended: self.ended + b.ended,
+            worst: worst_of(self.worst, b.worst),
+        }
+    }
+}
+
+/// The mutable state of a run of chunks: its particles' forces and torques, its pairs' history,
+/// contact flags and (when kept) diagnostics and per-kind forces, and its chunks' spills.
+struct Span<'a, H, Tq> {
+    force: &'a mut [Vec3],
+    torque: &'a mut [Vec3],
+    hist: &'a mut [H],
+    now: &'a mut [bool],
+    diag: &'a mut [PairDiag],
+    kinds: &'a mut [[Vec3; 3]],
+    spills: &'a mut [Vec<Spill<Tq>>],
+}
+
+impl<'a, H, Tq> Span<'a, H, Tq> {
+    /// Splits after `particles` particles, `pairs` pairs and `chunks` chunks (the per-pair
+    /// diagnostics and kinds only when kept).
+    fn split(self, particles: usize, pairs: usize, chunks: usize) -> (Self, Self) {
+        fn cut<T>(v: &mut [T], at: usize) -> (&mut [T], &mut [T]) {
+            let at = if v.is_empty() { 0 } else { at };
+            v.split_at_mut(at)
+        }
+        let (fa, fb) = self.force.split_at_mut(particles);
+        let (ta, tb) = cut(self.torque, particles);
+        let (ha, hb) = self.hist.split_at_mut(pairs);
+        let (na, nb) = self.now.split_at_mut(pairs);
+        let (da, db) = cut(self.diag, pairs);
+        let (ka, kb) = cut(self.kinds, pairs);
+        let (sa, sb) = self.spills.split_at_mut(chunks);
+        (
+            Span {
+                force: fa,
+                torque: ta,
+                hist: ha,
+                now: na,
+                diag: da,
+                kinds: ka,
+                spills: sa,
+            },
+            Span {
+                force: fb,
+                torque: tb,
+                hist: hb,
+                now: nb,
+                diag: db,
+                kinds: kb,
+                spills: sb,
+            },
+        )
+    }
+}
+
+/// The read-only inputs of one evaluation.
+struct Step<'a> {
+    p: &'a Particles,
+    domain: &'a PeriodicBox,
+    dt: f64,
+    chunks: usize,
+}
+
+impl Step<'_> {
+    /// First particle of chunk `c` (`N` for `c` = chunks).
+    #[inline]
+    fn bound(&self, c: usize) -> usize {
+        c * self.p.len() / self.chunks
+    }
+}
+
+/// Chunks of the pair sum for `n` particles.
+fn chunk_count(n: usize) -> usize {
+    if n < 2 {
+        1
+    } else {
+        n.div_ceil(CHUNK).max(2)
+    }
+}
+
 /// Per-pair result before it is stored.
 struct PairResult<Tq> {
+    /// Some force acts (a contact, or cohesion within reach).
+    acts: bool,
     f_contact: Vec3,
     f_cohesion: Vec3,
     f_friction: Vec3,
@@ -173,6 +301,7 @@ impl<Tq: Default> PairResult<Tq> {
     #[inline(always)]
     fn apart(r: Vec3, jump: f64) -> Self {
         Self {
+            acts: false,
             f_contact: Vec3::zeros(),
             f_cohesion: Vec3::zeros(),
             f_friction: Vec3::zeros(),
@@ -212,8 +341,9 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             hist: Vec::new(),
             touching: Vec::new(),
             now: Vec::new(),
-            out: Vec::new(),
+            spills: Vec::new(),
             kinds: Vec::new(),
+            serial_below: SERIAL_PAIRS_BELOW,
             diag_on: false,
             diag: Vec::new(),
         }
@@ -237,7 +367,6 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             .iter()
             .map(|&o| o != NO_PAIR && old_t[o as usize])
             .collect();
-        self.out.resize(map.len(), Default::default());
     }
 
     #[inline(always)]
@@ -251,7 +380,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     #[inline(always)]
     fn geom_at(&self, p: &Particles, i: usize, j: usize, r: Vec3, jump: f64) -> PairGeom {
         let dist = r.norm();
-        let n = r / dist;
+        // One division for the three components.
+        let n = r * (1.0 / dist);
         let l_ref = p.radius[i] + p.radius[j];
         let gap = dist - l_ref;
         let delta = (-gap).max(0.0);
@@ -301,6 +431,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         }
         let g = self.geom_at(p, i, j, sep, jump);
         let mut r = PairResult {
+            acts: g.delta > 0.0,
             touching: g.delta > 0.0,
             overlap: g.delta / g.l_ref,
             ..PairResult::apart(sep, jump)
@@ -330,84 +461,112 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 *h = T::History::default();
             }
             if C::ACTIVE && g.gap < self.list.reach {
+                r.acts = true;
                 r.f_cohesion = -g.n * self.cohesion.force(&g);
             }
         }
         r
     }
 
-    /// Sums the pair slots into the particles. A sparse list (fewer pairs than particles, a
-    /// dilute gas: most particles have no listed pair) is scattered in two sequential passes
-    /// (about 1 ns per pair), a dense one gathered per particle in parallel (2.6 ns per
-    /// particle on one thread, whatever its pairs); both
-    /// add each particle's pairs in the same order (its row, then the transposed pairs, each
-    /// ascending), so the forces are bit for bit the same either way and for any thread count.
-    fn sum_pairs(&self, p: &Particles, out: &mut Forces) {
-        if self.list.len() < p.len() {
-            self.scatter(p, out);
+    /// Evaluates the chunks `c0..c1` into `s`, halving the run across threads while `parallel`.
+    fn run_chunks(
+        &self,
+        st: &Step,
+        c0: usize,
+        c1: usize,
+        s: Span<T::History, T::Torque>,
+        parallel: bool,
+    ) -> ChunkStats {
+        if c1 - c0 == 1 {
+            return self.sum_chunk(st, c0, s);
+        }
+        let mid = (c0 + c1) / 2;
+        let (lo, m) = (st.bound(c0), st.bound(mid));
+        let row = &self.list.row;
+        let (a, b) = s.split(m - lo, (row[m] - row[lo]) as usize, mid - c0);
+        if parallel {
+            let (x, y) = rayon::join(
+                || self.run_chunks(st, c0, mid, a, true),
+                || self.run_chunks(st, mid, c1, b, true),
+            );
+            x.merge(y)
         } else {
-            self.gather(p, out);
-        }
-        if out.by_kind.is_some() {
-            self.gather_kinds(out);
+            let x = self.run_chunks(st, c0, mid, a, false);
+            x.merge(self.run_chunks(st, mid, c1, b, false))
         }
     }
 
-    fn scatter(&self, p: &Particles, out: &mut Forces) {
-        out.force.fill(Vec3::zeros());
+    /// Evaluates the rows of chunk `c`: each pair force is added to both particles in pair
+    /// order when the second one is in the chunk too, and kept aside for [`Self::add_spills`]
+    /// otherwise.
+    fn sum_chunk(&self, st: &Step, c: usize, s: Span<T::History, T::Torque>) -> ChunkStats {
+        let (p, l) = (st.p, &self.list);
+        let (lo, hi) = (st.bound(c), st.bound(c + 1));
+        let qa = l.row[lo] as usize;
+        let qb = l.row[hi] as usize;
+        s.force.fill(Vec3::zeros());
         if T::ACTIVE {
-            out.torque.fill(Vec3::zeros());
+            s.torque.fill(Vec3::zeros());
         }
-        let l = &self.list;
-        // Rows first (pair order is row order), then the transposed pairs: the gather's order.
-        for (o, &i) in self.out.iter().zip(&l.pi) {
-            let i = i as usize;
-            out.force[i] += o.0;
+        let spill = &mut s.spills[0];
+        spill.clear();
+        let mut seen = ChunkStats::NONE;
+        for q in qa..qb {
+            let k = q - qa;
+            let (i, j) = (l.pi[q] as usize, l.pj[q] as usize);
+            let r = self.pair(p, st.domain, i, j, &mut s.hist[k], st.dt);
+            if !s.diag.is_empty() {
+                s.diag[k] = r.diag();
+            }
+            if !s.kinds.is_empty() {
+                s.kinds[k] = [r.f_contact, r.f_cohesion, r.f_friction];
+            }
+            s.now[k] = r.touching;
+            seen.contacts += r.touching as usize;
+            if self.touching[q] != r.touching {
+                if r.touching {
+                    seen.began += 1;
+                } else {
+                    seen.ended += 1;
+                }
+            }
+            seen.worst = worst_of(seen.worst, (r.overlap, q));
+            // A pair without force adds nothing.
+            if !r.acts {
+                continue;
+            }
+            let f = r.f_contact + r.f_cohesion + r.f_friction;
+            s.force[i - lo] += f;
             if T::ACTIVE {
-                out.torque[i] += o.1.on(p.radius[i]);
+                s.torque[i - lo] += r.torque.on(p.radius[i]);
+            }
+            if j < hi {
+                s.force[j - lo] -= f;
+                if T::ACTIVE {
+                    s.torque[j - lo] += r.torque.on(p.radius[j]);
+                }
+            } else {
+                spill.push(Spill {
+                    j: j as u32,
+                    f,
+                    torque: r.torque,
+                });
             }
         }
-        for (o, &j) in self.out.iter().zip(&l.pj) {
-            let j = j as usize;
-            out.force[j] -= o.0;
-            if T::ACTIVE {
-                out.torque[j] += o.1.on(p.radius[j]);
-            }
-        }
+        seen
     }
 
-    fn gather(&self, p: &Particles, out: &mut Forces) {
-        let l = &self.list;
-        let pairs = &self.out;
-        out.force
-            .par_iter_mut()
-            .zip(out.torque.par_iter_mut())
-            .enumerate()
-            .with_min_len(1024)
-            .for_each(|(k, (f, t))| {
-                let (a, b) = (l.row[k] as usize, l.row[k + 1] as usize);
-                let (c, d) = (l.rev_start[k] as usize, l.rev_start[k + 1] as usize);
-                let mut fk = Vec3::zeros();
-                let mut tk = Vec3::zeros();
-                for o in &pairs[a..b] {
-                    fk += o.0;
-                    if T::ACTIVE {
-                        tk += o.1.on(p.radius[k]);
-                    }
-                }
-                for &q in &l.rev[c..d] {
-                    let o = &pairs[q as usize];
-                    fk -= o.0;
-                    if T::ACTIVE {
-                        tk += o.1.on(p.radius[k]);
-                    }
-                }
-                *f = fk;
-                // Without a tangential law the torques stay zero and are never written.
+    /// Adds the kept-aside pair forces, chunk by chunk in pair order.
+    fn add_spills(&self, p: &Particles, chunks: usize, out: &mut Forces) {
+        for sp in &self.spills[..chunks] {
+            for s in sp {
+                let j = s.j as usize;
+                out.force[j] -= s.f;
                 if T::ACTIVE {
-                    *t = tk;
+                    out.torque[j] += s.torque.on(p.radius[j]);
                 }
-            });
+            }
+        }
     }
 
     fn gather_kinds(&self, out: &mut Forces) {
@@ -465,96 +624,65 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
             self.rebuild(p, domain);
         }
 
+        let n = p.len();
         let split = out.by_kind.is_some();
-        if split {
-            self.kinds.resize(self.list.len(), [Vec3::zeros(); 3]);
-        }
+        let pairs = self.list.len();
+        self.kinds
+            .resize(if split { pairs } else { 0 }, [Vec3::zeros(); 3]);
         if self.diag_on {
-            self.diag.resize(self.list.len(), PairDiag::default());
+            self.diag.resize(pairs, PairDiag::default());
         }
+        let chunks = chunk_count(n);
+        self.spills.resize_with(chunks, Vec::new);
+        self.now.resize(pairs, false);
         let mut hist = std::mem::take(&mut self.hist);
-        let mut outb = std::mem::take(&mut self.out);
         let mut kinds = std::mem::take(&mut self.kinds);
         let mut now = std::mem::take(&mut self.now);
         let mut diag = std::mem::take(&mut self.diag);
-        now.resize(self.list.len(), false);
-        let this = &*self;
-        let (pi, pj) = (&this.list.pi, &this.list.pj);
-        let worst = if this.diag_on {
-            // Diagnostics on request: the same loop, keeping what the stress and the energy
-            // budget need (and the per-kind split when asked).
-            outb.par_iter_mut()
-                .zip(diag.par_iter_mut())
-                .zip(hist.par_iter_mut())
-                .zip(now.par_iter_mut())
-                .enumerate()
-                .with_min_len(512)
-                .map(|(q, (((o, dg), h), t))| {
-                    let r = this.pair(p, domain, pi[q] as usize, pj[q] as usize, h, dt);
-                    *o = (r.f_contact + r.f_cohesion + r.f_friction, r.torque);
-                    *dg = r.diag();
-                    *t = r.touching;
-                    (r.overlap, q)
-                })
-                .reduce(|| (0.0, 0), worst_of)
-        } else if split {
-            outb.par_iter_mut()
-                .zip(kinds.par_iter_mut())
-                .zip(hist.par_iter_mut())
-                .zip(now.par_iter_mut())
-                .enumerate()
-                .with_min_len(512)
-                .map(|(q, (((o, kd), h), t))| {
-                    let r = this.pair(p, domain, pi[q] as usize, pj[q] as usize, h, dt);
-                    *o = (r.f_contact + r.f_cohesion + r.f_friction, r.torque);
-                    *kd = [r.f_contact, r.f_cohesion, r.f_friction];
-                    *t = r.touching;
-                    (r.overlap, q)
-                })
-                .reduce(|| (0.0, 0), worst_of)
+        let mut spills = std::mem::take(&mut self.spills);
+        let seen = if n == 0 {
+            ChunkStats::NONE
         } else {
-            outb.par_iter_mut()
-                .zip(hist.par_iter_mut())
-                .zip(now.par_iter_mut())
-                .enumerate()
-                .with_min_len(512)
-                .map(|(q, ((o, h), t))| {
-                    let r = this.pair(p, domain, pi[q] as usize, pj[q] as usize, h, dt);
-                    *o = (r.f_contact + r.f_cohesion + r.f_friction, r.torque);
-                    *t = r.touching;
-                    (r.overlap, q)
-                })
-                .reduce(|| (0.0, 0), worst_of)
+            let st = Step {
+                p,
+                domain,
+                dt,
+                chunks,
+            };
+            let span = Span {
+                force: &mut out.force[..n],
+                torque: &mut out.torque[..n],
+                hist: &mut hist,
+                now: &mut now,
+                diag: &mut diag,
+                kinds: &mut kinds,
+                spills: &mut spills[..chunks],
+            };
+            self.run_chunks(&st, 0, chunks, span, pairs >= self.serial_below)
         };
         self.hist = hist;
-        self.out = outb;
-        if split && self.diag_on {
-            kinds.resize(diag.len(), [Vec3::zeros(); 3]);
-            for (k, d) in kinds.iter_mut().zip(&diag) {
-                *k = [d.f_normal, d.f_cohesion, d.f_tangential];
-            }
-        }
         self.kinds = kinds;
         self.diag = diag;
+        self.spills = spills;
+        self.add_spills(p, chunks, out);
+        if split {
+            self.gather_kinds(out);
+        }
 
         let mut stats = PairStats {
-            max_overlap: worst.0,
+            contacts: seen.contacts,
+            began: seen.began,
+            ended: seen.ended,
+            max_overlap: seen.worst.0,
             rebuilt,
             ..Default::default()
         };
         if !self.list.is_empty() {
-            stats.worst_pair = (self.list.pi[worst.1], self.list.pj[worst.1]);
+            stats.worst_pair = (self.list.pi[seen.worst.1], self.list.pj[seen.worst.1]);
         }
-        let mut events = events;
-        for (q, (&was, &is)) in self.touching.iter().zip(&now).enumerate() {
-            stats.contacts += is as usize;
-            if was != is {
-                if is {
-                    stats.began += 1;
-                } else {
-                    stats.ended += 1;
-                }
-                if let Some(ev) = events.as_deref_mut() {
+        if let Some(ev) = events {
+            for (q, (&was, &is)) in self.touching.iter().zip(&now).enumerate() {
+                if was != is {
                     let (i, j) = (self.list.pi[q] as usize, self.list.pj[q] as usize);
                     let (r, jump) = domain.min_image_jump(p.pos[i] - p.pos[j]);
                     let v_n = r.normalize().dot(&(p.vel[i] - p.vel[j] - Vec3::x() * jump));
@@ -568,7 +696,6 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
             }
         }
         self.now = std::mem::replace(&mut self.touching, now);
-        self.sum_pairs(p, out);
         stats
     }
 
@@ -612,7 +739,11 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         self.list.heap_bytes()
             + self.hist.capacity() * size_of::<T::History>()
             + (self.touching.capacity() + self.now.capacity()) * size_of::<bool>()
-            + self.out.capacity() * size_of::<(Vec3, T::Torque)>()
+            + self
+                .spills
+                .iter()
+                .map(|v| v.capacity() * size_of::<Spill<T::Torque>>())
+                .sum::<usize>()
             + self.kinds.capacity() * size_of::<[Vec3; 3]>()
             + self.diag.capacity() * size_of::<PairDiag>()
     }
@@ -689,20 +820,18 @@ mod tests {
     use crate::effects::tangential_spring::{CapForce, TangentialSpring};
     use crate::rng::Rng;
 
-    #[test]
-    fn the_scatter_and_the_gather_sum_the_pairs_bit_for_bit_alike() {
-        // Overlapping frictional spheres (spacing 0.97 D on a jittered lattice) with random
-        // velocities and spins: every particle has row and transposed pairs, forces and
-        // torques. The sparse path (scatter) and the dense one (gather) must agree exactly.
+    /// Overlapping frictional spheres (spacing 0.97 D on a jittered `side`³ lattice) with
+    /// random velocities and spins: every particle has contacts, forces and torques.
+    fn overlapping(side: usize) -> (Particles, PeriodicBox) {
         let mut rng = Rng::new(9);
-        let (side, a) = (6usize, 0.97);
+        let a = 0.97;
         let domain = PeriodicBox::cube(side as f64 * a).unwrap();
         let mut p = Particles::with_capacity(side.pow(3));
         for k in 0..side.pow(3) {
             let c = Vec3::new(
                 (k % side) as f64,
                 ((k / side) % side) as f64,
-                (k / 36) as f64,
+                (k / (side * side)) as f64,
             );
             let jitter = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 0.02;
             p.push(k as u64, 0, c * a + jitter, 0.5, 1.0);
@@ -711,6 +840,10 @@ mod tests {
             *v = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - Vec3::repeat(0.5);
             *w = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - Vec3::repeat(0.5);
         }
+        (p, domain)
+    }
+
+    fn frictional() -> Pair<Lsd, (), TangentialSpring> {
         let friction = TangentialSpring {
             mu: 0.5,
             k_t: 2.0 / 7.0 * 1e5,
@@ -718,15 +851,67 @@ mod tests {
             cap: CapForce::Contact,
             hertzian: false,
         };
-        let mut k = Pair::new(Lsd::with_restitution(1e5, 0.7), (), friction, 0.1);
+        Pair::new(Lsd::with_restitution(1e5, 0.7), (), friction, 0.1)
+    }
+
+    #[test]
+    fn the_chunked_sum_equals_the_pair_by_pair_sum() {
+        // Two chunks with pairs across them (kept aside and added last): the forces and torques
+        // must equal a plain sum over the per-pair diagnostics, in its own order.
+        let (p, domain) = overlapping(8);
+        let mut k = frictional();
+        k.set_diagnostics(true);
         let mut f = Forces::new(p.len(), false);
         let stats = k.compute(&p, &domain, 1e-4, &mut f, None);
         assert!(stats.contacts > 2 * p.len(), "{} contacts", stats.contacts);
-        let (mut a, mut b) = (Forces::new(p.len(), false), Forces::new(p.len(), false));
-        k.scatter(&p, &mut a);
-        k.gather(&p, &mut b);
-        assert_eq!(a.force, b.force);
-        assert_eq!(a.torque, b.torque);
-        assert!(a.torque.iter().all(|t| t.norm() > 0.0));
+        assert_eq!(chunk_count(p.len()), 2);
+        let spilled = k.spills[0].len();
+        assert!(spilled > 50, "{spilled} pairs across the chunks");
+        let (mut fr, mut tr) = (vec![Vec3::zeros(); p.len()], vec![Vec3::zeros(); p.len()]);
+        for (q, d) in k.diagnostics().iter().enumerate() {
+            let (i, j) = (k.list.pi[q] as usize, k.list.pj[q] as usize);
+            let fq = d.f_normal + d.f_tangential + d.f_cohesion;
+            fr[i] += fq;
+            fr[j] -= fq;
+            if d.touching {
+                let dist = d.r.norm();
+                let half = 0.5 * (p.radius[i] + p.radius[j] - dist);
+                let c = (d.r / dist).cross(&d.f_tangential);
+                tr[i] -= c * (p.radius[i] - half);
+                tr[j] -= c * (p.radius[j] - half);
+            }
+        }
+        let scale = fr.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        for q in 0..p.len() {
+            assert!((f.force[q] - fr[q]).norm() < 1e-12 * scale, "force {q}");
+            assert!((f.torque[q] - tr[q]).norm() < 1e-12 * scale, "torque {q}");
+            assert!(f.torque[q].norm() > 0.0);
+        }
+    }
+
+    #[test]
+    fn the_parallel_chunks_give_the_serial_forces_bit_for_bit() {
+        // 27 chunks halved across two threads against the same chunks one after the other.
+        let (p, domain) = overlapping(48);
+        assert!(chunk_count(p.len()) > 20);
+        let run = |threads: usize, serial_below: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut k = frictional();
+            k.serial_below = serial_below;
+            let mut f = Forces::new(p.len(), false);
+            let stats = pool.install(|| k.compute(&p, &domain, 1e-4, &mut f, None));
+            (f, stats)
+        };
+        let (serial, s1) = run(1, usize::MAX);
+        let (parallel, s2) = run(2, 0);
+        assert!(s1.contacts > 2 * p.len());
+        assert_eq!(s1, s2);
+        assert_eq!(serial.force, parallel.force);
+        assert_eq!(serial.torque, parallel.torque);
+        let total: Vec3 = serial.force.iter().sum();
+        assert!(total.norm() < 1e-9, "net force {total:?}");
     }
 }
