@@ -20,16 +20,18 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .with_target(false)
         .init();
-    if let Some(t) = cli.threads {
-        if let Err(e) = rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build_global()
-        {
+    // The command runs on a worker of the pool, so the step's parallel passes split from
+    // there instead of each being handed over from this thread and waited for (a wake-up of
+    // this thread per pass, 60-100 µs on a 2-core VM).
+    let t = cli.threads.unwrap_or(0);
+    let pool = match rayon::ThreadPoolBuilder::new().num_threads(t).build() {
+        Ok(p) => p,
+        Err(e) => {
             eprintln!("error: --threads {t}: {e}");
             return ExitCode::from(2);
         }
-    }
-    let res = match cli.command {
+    };
+    let res = pool.install(|| match cli.command {
         cli::Command::Run(a) => cmd::run::exec(a),
         cli::Command::Collide(a) => cmd::collide::exec(a),
         cli::Command::Effects(a) => cmd::effects::exec(a),
@@ -41,7 +43,7 @@ fn main() -> ExitCode {
         cli::Command::Sweep(a) => cmd::sweep::exec(a),
         cli::Command::Study(a) => cmd::study::exec(a),
         cli::Command::Bench(a) => cmd::bench::exec(a),
-    };
+    });
     match res {
         Ok(code) => code,
         Err(e) => {

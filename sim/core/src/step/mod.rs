@@ -85,6 +85,7 @@ pub struct Stepper {
     energy: EnergyWatch,
     counters: Option<EnergyCounters>,
     fluid: Option<Box<FluidEffect>>,
+    awake: crate::par::KeepAwake,
 }
 
 impl Stepper {
@@ -109,6 +110,7 @@ impl Stepper {
             energy: EnergyWatch::default(),
             counters: None,
             fluid: None,
+            awake: Default::default(),
         }
     }
 
@@ -250,6 +252,7 @@ impl Stepper {
         sink: &mut impl StepSink,
     ) -> Result<StepReport, Instability> {
         self.ensure_primed(world);
+        self.awake.starts();
         let dt = self.dt;
         let torques = self.kernel.torques();
         let t0 = Instant::now();
@@ -314,6 +317,10 @@ impl Stepper {
         }
         let t5 = Instant::now();
         self.timers.add(t0, t2, t3, t4, t5, pairs.rebuilt);
+        self.awake.ended(crate::par::parallel_step(
+            world.particles.len(),
+            self.kernel.list().len(),
+        ));
         verdict.map(|()| StepReport { pairs })
     }
 

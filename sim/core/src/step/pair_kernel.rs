@@ -164,10 +164,6 @@ pub struct Pair<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> {
 /// them at this size in a spatially sorted dense packing).
 const CHUNK: usize = 4096;
 
-/// Below this many listed pairs the chunks run one after the other on the calling thread (the
-/// same chunks in the same order, so the same forces): waking a second thread costs more.
-const SERIAL_PAIRS_BELOW: usize = 8192;
-
 /// A pair force on a particle of a later chunk, added once every chunk is done.
 #[derive(Debug, Clone, Copy)]
 struct Spill<Tq> {
@@ -343,7 +339,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             now: Vec::new(),
             spills: Vec::new(),
             kinds: Vec::new(),
-            serial_below: SERIAL_PAIRS_BELOW,
+            serial_below: crate::par::SERIAL_PAIRS_BELOW,
             diag_on: false,
             diag: Vec::new(),
         }
