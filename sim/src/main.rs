@@ -22,7 +22,8 @@ fn main() -> ExitCode {
         .init();
     // The command runs on a worker of the pool, so the step's parallel passes split from
     // there instead of each being handed over from this thread and waited for (a wake-up of
-    // this thread per pass, 60-100 µs on a 2-core VM).
+    // this thread per pass: `grains --threads 1 run shear-smooth --steps 3000` took 2.0 s that
+    // way and 0.9-1.1 s this way).
     let t = cli.threads.unwrap_or(0);
     let pool = match rayon::ThreadPoolBuilder::new().num_threads(t).build() {
         Ok(p) => p,

@@ -31,10 +31,10 @@ pub(crate) fn light_min_len(n: usize) -> usize {
 }
 
 /// Keeps an idle worker of the thread pool awake from the end of one step to the start of the
-/// next, so that the step's parallel passes do not wait for a sleeping thread to be woken: on a
-/// 2-core VM that wake-up took 60–100 µs, a third of the dense-shear pair loop and more than a
-/// whole dilute-gas step. The kept worker yields while it waits, so other processes on its core
-/// still run, and it gives up after [`KeepAwake::LIMIT`].
+/// next, so that the step's parallel passes do not wait for a sleeping thread to be woken (on a
+/// 2-core VM the 2-thread dense-shear forces stage took 214–228 µs per step with a sleeping
+/// worker and 168–192 µs with a kept one). The kept worker yields while it waits, so other
+/// processes on its core still run, and it gives up after [`KeepAwake::LIMIT`].
 #[derive(Debug, Default)]
 pub struct KeepAwake {
     /// Bumped at the start of each pass; a waiting worker returns when it changes.
@@ -77,5 +77,12 @@ impl KeepAwake {
                 std::thread::yield_now();
             }
         });
+    }
+}
+
+impl Drop for KeepAwake {
+    /// A dropped stepper lets its waiting worker go at once.
+    fn drop(&mut self) {
+        self.starts();
     }
 }
