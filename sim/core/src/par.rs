@@ -37,13 +37,13 @@ pub(crate) fn light_min_len(n: usize) -> usize {
 /// processes on its core still run, and it gives up after [`KeepAwake::LIMIT`].
 #[derive(Debug, Default)]
 pub struct KeepAwake {
-    /// Bumped at the start of each pass; a waiting worker returns when it changes.
+    /// Bumped at the start of each step; a waiting worker returns when it changes.
     generation: std::sync::Arc<std::sync::atomic::AtomicU64>,
     waiting: bool,
 }
 
 impl KeepAwake {
-    /// Longest wait between two passes.
+    /// Longest wait between two steps.
     const LIMIT: std::time::Duration = std::time::Duration::from_millis(2);
 
     /// A step starts: the waiting worker (if any) returns to the pool and takes its work.
