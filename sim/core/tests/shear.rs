@@ -321,11 +321,22 @@ fn block_means(samples: &[(f64, [f64; 3])], warm: f64) -> [(f64, f64); 3] {
 #[test]
 fn bagnold_scaling_holds_between_shear_rates_a_factor_4_apart() {
     // Fixed stiffness, γ̇ and γ̇/4: k* = k/(ρ D³ γ̇²) = 1e5 and 1.6e6 (stiff limit, ch4 §2.1).
-    // 500 spheres over strain 20 scatter by about 3 % between seeds, so this small version
-    // asserts agreement within 3 standard errors (block averages) and at most 10 %; the 5 %
-    // criterion is checked at full size (README, `grains sweep`).
-    let fast = bagnold_run(500, 1.0, 1e5, 5.0, 25.0, 3);
-    let slow = bagnold_run(500, 0.25, 1e5, 5.0, 25.0, 3);
+    // One 500-sphere run over strain 20 scatters by up to 10 % in τ* between seeds and
+    // summation orders, so this small version averages two seeds per rate and asserts
+    // agreement within 3 standard errors (block averages) and at most 10 %; the 5 % criterion
+    // is checked at full size (README, `grains sweep`).
+    let two_seeds = |rate: f64| -> [(f64, f64); 3] {
+        let (a, b) = (
+            bagnold_run(500, rate, 1e5, 5.0, 25.0, 3),
+            bagnold_run(500, rate, 1e5, 5.0, 25.0, 4),
+        );
+        std::array::from_fn(|k| {
+            let ((x, sx), (y, sy)) = (a[k], b[k]);
+            (0.5 * (x + y), 0.5 * (sx * sx + sy * sy).sqrt())
+        })
+    };
+    let fast = two_seeds(1.0);
+    let slow = two_seeds(0.25);
     println!("tau*, T*, P* (mean, s.e.): fast {fast:?}, slow {slow:?}");
     for k in 0..3 {
         let ((a, sa), (b, sb)) = (fast[k], slow[k]);
