@@ -7,7 +7,8 @@ use std::path::PathBuf;
 #[derive(Debug, Parser)]
 #[command(name = "grains", version, about, long_about = None)]
 pub struct Cli {
-    /// Worker threads for the pair loop (default: all cores). Results are bit-identical for
+    /// Worker threads of the pool the command runs on: the pair loop and, from 32,768
+    /// particles, the kicks and the drift (default: all cores). Results are bit-identical for
     /// every thread count.
     #[arg(long, global = true)]
     pub threads: Option<usize>,
