@@ -391,7 +391,8 @@ fn the_ch2_s7_invariance_holds_gamma_dot_over_100_with_a_and_k_over_1e4() {
     // rounding differences (about 1e-16 at the start, 1e-11 at strain 0.35, of order one by
     // strain 1). Up to strain 0.35 the lattice has collapsed into a contact network (τ* up to
     // 180 at strain 0.3), so every law and every scaled constant has entered: a constant that
-    // did not scale would show at order one here.
+    // did not scale shows far above the rounding (A scaled by 1.01e-4 instead of 1e-4 differs
+    // by 1 % in τ* at strain 0.10).
     let mut checked = 0;
     for ((g, x), (h, y)) in fs.iter().zip(&ss) {
         if *g > 0.35 {
