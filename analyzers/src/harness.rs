@@ -393,21 +393,12 @@ fn write_arrow(
 mod tests {
     use super::*;
     use grains_core::{Particles, Vec3};
-    use grains_stream::codec::decode;
     use grains_stream::schema::contacts::Event;
     use grains_stream::schema::run_end::Status;
     use grains_stream::schema::run_start::{Param, RunStart};
 
     fn msg(stream: &str, seq: u64, step: u64, batch: &arrow::array::RecordBatch) -> Message {
-        let h = Header {
-            run_id: "h".into(),
-            stream: stream.into(),
-            seq,
-            step,
-            time: step as f64 * 1e-3,
-            wall_time: 0.0,
-        };
-        decode(&grains_stream::bus::encode_message(&h, batch).unwrap()).unwrap()
+        Message::synthetic("h", stream, (seq, step), 1e-3, 0.0, batch).unwrap()
     }
 
     /// run/start, three frames, two contact messages and run/end of a small synthetic run.

@@ -43,9 +43,14 @@ pub struct BridgeCounts {
     pub frames_drawn: u64,
     /// Analysis messages logged.
     pub analysis: u64,
-    /// Frames that came before run/start (not drawn).
+    /// Frames that came before run/start (kept and drawn once it arrives, up to
+    /// [`EARLY_FRAMES`]).
     pub before_start: u64,
 }
+
+/// Frames kept while run/start has not arrived: topics are not ordered against each other, so
+/// a recorder may store the first frame before run/start, and a live viewer may receive it so.
+const EARLY_FRAMES: usize = 16;
 
 /// Logs one run to a recording stream.
 pub struct Bridge {
@@ -53,6 +58,8 @@ pub struct Bridge {
     opts: ViewOptions,
     budget: FrameBudget,
     run: Option<(RunStart, PeriodicBox)>,
+    /// Frames that came before run/start, in arrival order.
+    early: Vec<Message>,
     /// What was done so far.
     pub counts: BridgeCounts,
 }
@@ -65,6 +72,7 @@ impl Bridge {
             rec,
             opts,
             run: None,
+            early: Vec::new(),
             counts: BridgeCounts::default(),
         }
     }
@@ -82,6 +90,13 @@ impl Bridge {
     /// Logs one message. Messages of another run than the first one started are ignored.
     pub fn handle(&mut self, m: &Message) -> anyhow::Result<()> {
         if self.run_id().is_some_and(|id| id != m.header.run_id) {
+            return Ok(());
+        }
+        if self.run.is_none() && m.header.stream == streams::PARTICLES {
+            self.counts.before_start += 1;
+            if self.early.len() < EARLY_FRAMES {
+                self.early.push(m.clone());
+            }
             return Ok(());
         }
         self.rec.set_time_sequence("step", m.header.step as i64);
@@ -136,13 +151,17 @@ impl Bridge {
         self.rec
             .log_static("legend/colour_bar", &Image::from_rgb24(px, res))?;
         self.run = Some((s, domain));
+        // The frames that came first, in their order (those of another run are passed over).
+        for m in std::mem::take(&mut self.early) {
+            self.handle(&m)?;
+        }
         Ok(())
     }
 
     fn frame(&mut self, h: &grains_stream::header::Header, f: &Frame) -> anyhow::Result<()> {
         self.counts.frames += 1;
+        // Frames before run/start are kept by `handle`, so this holds once it is reached.
         let Some((start, domain)) = self.run.as_mut() else {
-            self.counts.before_start += 1;
             return Ok(());
         };
         domain.set_time(h.time);
@@ -298,6 +317,61 @@ fn describe(s: &RunStart) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use grains_core::state::Particles;
+
+    fn msg(stream: &str, seq: u64, step: u64, batch: &arrow::array::RecordBatch) -> Message {
+        Message::synthetic("v", stream, (seq, step), 1e-3, step as f64, batch).unwrap()
+    }
+
+    #[test]
+    fn frames_that_come_before_run_start_are_drawn_once_it_arrives() {
+        // Topics are not ordered against each other: a recording may hold the first frames
+        // before run/start.
+        let start = RunStart {
+            run_id: "v".into(),
+            name: "v".into(),
+            kind: "cooling".into(),
+            scene: String::new(),
+            seed: 1,
+            code_version: "test".into(),
+            n_particles: 2,
+            box_l: [10.0; 3],
+            dt: 1e-3,
+            dt_limited_by: "contact".into(),
+            steps: 20,
+            output_every: 10,
+            params: vec![],
+            warnings: vec![],
+        };
+        let frame = |k: u64| {
+            let mut p = Particles::with_capacity(2);
+            p.push(0, 0, Vec3::new(1.0, 5.0, 5.0), 0.5, 1.0);
+            p.push(1, 0, Vec3::new(3.0 + k as f64, 5.0, 5.0), 0.5, 1.0);
+            msg(
+                "frame/particles",
+                k,
+                10 * k,
+                &particles::encode(&p, None).unwrap(),
+            )
+        };
+        let opts = ViewOptions {
+            colour_by: ColourBy::Speed,
+            colour_range: None,
+            max_hz: 0.0,
+            subset: Subset::Stride { max_points: 100 },
+            contacts: false,
+            blueprint: false,
+        };
+        let mut b = Bridge::new(RecordingStream::disabled(), opts);
+        b.handle(&frame(0)).unwrap();
+        b.handle(&frame(1)).unwrap();
+        assert_eq!(b.counts.frames_drawn, 0);
+        b.handle(&msg("run/start", 0, 0, &run_start::encode(&start).unwrap()))
+            .unwrap();
+        b.handle(&frame(2)).unwrap();
+        assert_eq!(b.counts.before_start, 2);
+        assert_eq!((b.counts.frames, b.counts.frames_drawn), (3, 3));
+    }
 
     #[test]
     fn box_has_twelve_edges_of_the_sides() {

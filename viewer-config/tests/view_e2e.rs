@@ -126,20 +126,33 @@ fn live_and_replayed_recordings_hold_the_run() {
         lp.len(),
         rp.len()
     );
+    // The live viewer logs every frame it receives (frame/temperature) before the budget. A
+    // frame its lossy subscription dropped moves its budget's clock, so after one the live and
+    // the replayed viewer may draw different frames; without a drop they draw the same ones.
+    let received = ent(&l, "/frame/temperature").len();
+    let mut shared = 0;
     for (step, v) in &lp {
-        assert_eq!(
-            Some(v),
-            rp.get(step),
-            "particles at step {step}, live vs replay"
-        );
         assert_eq!(
             Some(v),
             ep.get(step),
             "particles at step {step}, live vs every frame"
         );
+        if let Some(w) = rp.get(step) {
+            assert_eq!(v, w, "particles at step {step}, live vs replay");
+            shared += 1;
+        }
+    }
+    if received == ep.len() {
+        assert_eq!(
+            lp.keys().collect::<Vec<_>>(),
+            rp.keys().collect::<Vec<_>>(),
+            "frames drawn live and replayed under the same budget, no frame lost live"
+        );
+    } else {
+        assert!(shared >= 1, "no frame drawn both live and replayed");
     }
     println!(
-        "frames drawn: live {}, replay {} (same budget), all {}",
+        "frames drawn: live {}, replay {} (same budget), both {shared}, all {}; live received {received}",
         lp.len(),
         rp.len(),
         ep.len()

@@ -17,6 +17,31 @@ pub struct Message {
     pub batch: RecordBatch,
 }
 
+impl Message {
+    /// The message a subscriber decodes when `batch` is published on `stream` of run `run_id`
+    /// as message `seq` at `step` (simulation time `step × dt`, publication time `wall_time`):
+    /// the bytes go through the same encoder and decoder as on the bus. For synthetic streams
+    /// in tests.
+    pub fn synthetic(
+        run_id: &str,
+        stream: &str,
+        (seq, step): (u64, u64),
+        dt: f64,
+        wall_time: f64,
+        batch: &RecordBatch,
+    ) -> Result<Self, EncodeError> {
+        let header = Header {
+            run_id: run_id.into(),
+            stream: stream.into(),
+            seq,
+            step,
+            time: step as f64 * dt,
+            wall_time,
+        };
+        decode(&encode(&header, batch)?).map_err(|e| EncodeError(e.to_string()))
+    }
+}
+
 /// A payload that is not a grains message.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DecodeError {
