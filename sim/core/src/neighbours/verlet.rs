@@ -23,8 +23,10 @@ pub struct VerletList {
     /// Row starts: pairs of particle i are `row[i]..row[i+1]`.
     pub row: Vec<u32>,
     /// Transposed index: `rev[rev_start[k]..rev_start[k+1]]` are the pairs whose `pj == k`.
+    /// Built by [`Self::build_transposed`] on request (the per-kind force split), empty after
+    /// each build until then.
     pub rev: Vec<u32>,
-    /// Starts of the transposed rows.
+    /// Starts of the transposed rows (empty until [`Self::build_transposed`]).
     pub rev_start: Vec<u32>,
     pos_at_build: Vec<Vec3>,
     /// Lees-Edwards image offset at the build [m] (0 without shear).
@@ -154,6 +156,30 @@ impl VerletList {
         d2 > lim
     }
 
+    /// Builds the transposed index of the current list, if it is not built yet: by counting
+    /// sort, deterministic, ascending pair order per particle.
+    pub fn build_transposed(&mut self) {
+        let n = self.row.len().saturating_sub(1);
+        if self.rev_start.len() == n + 1 {
+            return;
+        }
+        let mut rev_start = vec![0u32; n + 1];
+        for &j in &self.pj {
+            rev_start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            rev_start[k + 1] += rev_start[k];
+        }
+        let mut fill = rev_start.clone();
+        let mut rev = vec![0u32; self.pj.len()];
+        for (p, &j) in self.pj.iter().enumerate() {
+            rev[fill[j as usize] as usize] = p as u32;
+            fill[j as usize] += 1;
+        }
+        self.rev = rev;
+        self.rev_start = rev_start;
+    }
+
     /// Rebuilds the list. Returns, for each new pair, the index of the same pair in the old list
     /// or [`NO_PAIR`].
     pub fn build(&mut self, pos: &[Vec3], radius: &[f64], domain: &PeriodicBox) -> Vec<u32> {
@@ -226,26 +252,11 @@ impl VerletList {
             row.push(pi.len() as u32);
         }
 
-        // Transposed index by counting sort: deterministic, ascending pair order per particle.
-        let mut rev_start = vec![0u32; n + 1];
-        for &j in &pj {
-            rev_start[j as usize + 1] += 1;
-        }
-        for k in 0..n {
-            rev_start[k + 1] += rev_start[k];
-        }
-        let mut fill = rev_start.clone();
-        let mut rev = vec![0u32; pj.len()];
-        for (p, &j) in pj.iter().enumerate() {
-            rev[fill[j as usize] as usize] = p as u32;
-            fill[j as usize] += 1;
-        }
-
         self.pi = pi;
         self.pj = pj;
         self.row = row;
-        self.rev = rev;
-        self.rev_start = rev_start;
+        self.rev.clear();
+        self.rev_start.clear();
         self.pos_at_build.clear();
         self.pos_at_build.extend_from_slice(pos);
         self.offset_at_build = domain.offset();
@@ -294,6 +305,7 @@ mod tests {
             let radius: Vec<f64> = (0..n).map(|_| 0.2 + 0.4 * rnd()).collect();
             let mut vl = VerletList::new(0.3, 0.2);
             vl.build(&pos, &radius, &domain);
+            vl.build_transposed();
             let got: Vec<(u32, u32)> = vl.pi.iter().copied().zip(vl.pj.iter().copied()).collect();
             assert_eq!(got, brute(&pos, &radius, &domain, 0.5), "box {l}");
             for k in 0..n {

@@ -662,6 +662,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         self.spills = spills;
         self.add_spills(p, chunks, out);
         if split {
+            self.list.build_transposed();
             self.gather_kinds(out);
         }
 
