@@ -222,7 +222,7 @@ impl<'a, H, Tq> Span<'a, H, Tq> {
             v.split_at_mut(at)
         }
         let (fa, fb) = self.force.split_at_mut(particles);
-        let (ta, tb) = cut(self.torque, particles);
+        let (ta, tb) = self.torque.split_at_mut(particles);
         let (ha, hb) = self.hist.split_at_mut(pairs);
         let (na, nb) = self.now.split_at_mut(pairs);
         let (da, db) = cut(self.diag, pairs);
