@@ -248,15 +248,16 @@ fn resume_is_bit_identical() {
     );
 }
 
-/// A gas-solid run (local solid fraction, 32 particle steps per fluid step) checkpointed
-/// between two fluid steps resumes with its fluid: particles, fluid spectrum, owed impulses
-/// and energy counters after 200 + 200 steps equal those of 400 steps straight, bit for bit.
+/// A gas-solid run (local solid fraction, the unsteady correction, 32 particle steps per fluid
+/// step) checkpointed between two fluid steps resumes with its fluid: particles, fluid
+/// spectrum, owed impulses, the particles' own disturbances and energy counters after 200 + 200
+/// steps equal those of 400 steps straight, bit for bit.
 #[test]
 fn gas_solid_resume_is_bit_identical() {
     const GAS_SOLID: &str = "name = \"gs-resume\"\nkind = \"gas-solid\"\nseed = 5\n[domain]\nsolid_fraction = 0.2\n\
 [particles]\ncount = 200\ndiameter = 1.0\ndensity = 1.0\n[initial]\nplacement = \"random\"\ntemperature = 1.0\n\
 [effects.contact]\nmodel = \"lsd\"\nk_star = 1.0e4\nrestitution = 0.8\n\
-[effects.fluid]\nmodel = \"spectral\"\ncells = 8\ndensity_ratio = 100.0\nre_t = 3.0\nclosure = \"tenneti\"\nfraction = \"local\"\n\
+[effects.fluid]\nmodel = \"spectral\"\ncells = 8\ndensity_ratio = 100.0\nre_t = 3.0\nclosure = \"tenneti\"\nfraction = \"local\"\ncorrection = \"unsteady\"\n\
 [time]\nsteps = 600\n[output]\nevery = 100\n";
     let (h, a, b) = straight_and_resumed("resume-fluid", GAS_SOLID);
     let hf = h.fluid.as_ref().expect("the checkpoint holds the fluid");
@@ -266,6 +267,11 @@ fn gas_solid_resume_is_bit_identical() {
         hf.since
     );
     assert_eq!(hf.phi.len(), 512);
+    assert_eq!(
+        hf.own.len(),
+        200 * (6 * 62 + 3),
+        "the particles' own disturbances"
+    );
     let (fa, fb) = (a.fluid.as_ref().unwrap(), b.fluid.as_ref().unwrap());
     assert!(fa.counters.fluid_steps > hf.counters.fluid_steps);
     assert!(

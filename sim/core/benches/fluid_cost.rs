@@ -2,8 +2,9 @@
 //! `fluid_step/<n>` one spectral fluid step with forcing on n³ cells (n = 16, 64, 128),
 //! `coupling/<n>` the drag evaluation and exchange of one particle step for the hcgsf particles
 //! (N = 10313) against an n³ grid, and `particle_step/{dem,dem+fluid}` a whole particle step of
-//! hcgsf without and with its fluid (16³, the fluid step amortised over its substeps), so one
-//! run gives the ratios the README quotes.
+//! hcgsf without and with its fluid (16³, the fluid step amortised over its substeps), and with
+//! the fluid but without its unsteady undisturbed-velocity correction, so one run gives the
+//! ratios the README quotes.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use grains_core::fluid::drag::Closure;
@@ -71,7 +72,12 @@ fn bench(c: &mut Criterion) {
         .next()
         .map(|head| format!("{head}[time]\nduration = 50.0\n"))
         .expect("scene text");
-    for (label, text) in [("dem", dem.as_str()), ("dem+fluid", HCGSF)] {
+    let uncorrected = HCGSF.replace("correction = \"unsteady\"", "correction = false");
+    for (label, text) in [
+        ("dem", dem.as_str()),
+        ("dem+fluid", HCGSF),
+        ("dem+fluid-uncorrected", uncorrected.as_str()),
+    ] {
         let mut b = Scene::parse("hcgsf.toml", text)
             .expect("parses")
             .build()

@@ -137,6 +137,71 @@ duration = 20.0
     assert!(rel.abs() < 0.02, "terminal velocity off by {rel:e}");
 }
 
+/// Fall speed relative to the mean fluid, over Stokes, of one sphere as large as a cell
+/// (d = Δx, c M = 1.6) settling with `correction`, its weight carried by the mean pressure
+/// gradient.
+fn cell_sized_settling(correction: &str) -> f64 {
+    let text = format!(
+        r#"
+[domain]
+box = [8.0, 8.0, 8.0]
+[particles]
+count = 1
+diameter = 1.0
+density = 1000.0
+[initial]
+temperature = 0.0
+[reference]
+speed = 1.0e-2
+max_speed = 1.0e-1
+[effects.contact]
+model = "lsd"
+stiffness = 10.0
+restitution = 1.0
+[effects.gravity]
+g = [0.0, 0.0, -1.8e-4]
+[effects.fluid]
+model = "spectral"
+cells = 8
+density = 1.0
+viscosity = 1.0
+closure = "stokes"
+correction = {correction}
+[time]
+dt = 0.5
+duration = 300.0
+"#
+    );
+    let mut b = build(&text);
+    let p = &b.world.particles;
+    let (m, d) = (p.mass[0], 2.0 * p.radius[0]);
+    let v_t = m * 1.8e-4 / (3.0 * std::f64::consts::PI * d);
+    for _ in 0..b.steps {
+        b.stepper.step(&mut b.world, &mut ()).expect("stable");
+    }
+    let f = b.stepper.fluid().unwrap();
+    let fall = f.mean_velocity().z - b.world.particles.vel[0].z;
+    println!(
+        "correction = {correction}: fall speed {fall:.6e} vs Stokes {v_t:.6e} ({:+.4} %)",
+        (fall / v_t - 1.0) * 100.0
+    );
+    fall / v_t - 1.0
+}
+
+#[test]
+fn a_sphere_as_large_as_a_cell_settles_at_the_stokes_velocity_with_the_unsteady_correction() {
+    // The particle's own disturbance, tracked on the grid's modes, is taken out of the velocity
+    // its drag sees (ch8-9 §3); the steady correction refuses this size (c M > 0.5).
+    let corrected = cell_sized_settling("\"unsteady\"");
+    assert!(corrected.abs() < 5e-3, "off by {corrected:e}");
+    // Without it the sphere is carried by its own wake and falls far too fast.
+    let raw = cell_sized_settling("false");
+    assert!(
+        raw > 0.5,
+        "uncorrected fall speed only {raw:+e} above Stokes"
+    );
+}
+
 #[test]
 fn the_drive_holds_the_mean_slip_at_its_target() {
     let text = GAS

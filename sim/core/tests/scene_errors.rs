@@ -153,10 +153,26 @@ fn fluid_keys_out_of_range_are_named() {
         &fluid_scene(&ok.replace("re_t = 3.0", "re_t = 3.0\nviscosity = 0.1")),
         &["effects.fluid", "exactly one of viscosity, re_t"],
     );
-    // Spheres as large as a cell cannot have the undisturbed-velocity correction.
+    // Spheres as large as a cell cannot have the steady undisturbed-velocity correction; the
+    // unsteady one is offered, and it builds.
     check(
         &fluid_scene(&format!("{ok}correction = true\n")),
-        &["effects.fluid.correction", "c M < 0.5"],
+        &["effects.fluid.correction", "c M < 0.5", "\"unsteady\""],
+    );
+    Scene::parse(
+        "scene.toml",
+        &fluid_scene(&format!("{ok}correction = \"unsteady\"\n")),
+    )
+    .unwrap()
+    .build()
+    .unwrap();
+    check(
+        &fluid_scene(&format!("{ok}correction = \"transient\"\n")),
+        &[
+            "effects.fluid.correction",
+            "'transient' is out of range",
+            "\"steady\", \"unsteady\", \"off\"",
+        ],
     );
     check(
         &fluid_scene(ok).replace("model = \"spectral\"", "model = \"lbm\""),
@@ -174,8 +190,10 @@ fn fluid_keys_out_of_range_are_named() {
             "allowed: two_way = true with drive_re",
         ],
     );
-    check(
-        &fluid_scene(&format!("{ok}two_way = false\ncorrection = true\n")),
-        &["effects.fluid.correction", "with two_way = false"],
-    );
+    for c in ["true", "\"unsteady\""] {
+        check(
+            &fluid_scene(&format!("{ok}two_way = false\ncorrection = {c}\n")),
+            &["effects.fluid.correction", "with two_way = false"],
+        );
+    }
 }

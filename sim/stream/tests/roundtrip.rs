@@ -137,6 +137,11 @@ fn exercise(bus: &dyn Bus, run: &str) {
             drive_on_fluid: -0.0,
             fluid_steps: 12,
         },
+        // The unsteady correction's disturbances: one mode (6 values) and the seen velocity
+        // (3) per particle.
+        own: (0..p.len() * 9)
+            .map(|k| (k as f64).sqrt() / 7.0 - 1e-300)
+            .collect(),
     };
     let cpf = checkpoint::Checkpoint {
         fluid: Some(fl),

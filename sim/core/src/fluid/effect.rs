@@ -24,6 +24,7 @@ use super::coupled::{corrected_drag, SelfMobility};
 use super::coupling::{interpolate, solid_fraction, spread};
 use super::drag::{Closure, DragAt};
 use super::fft::C64;
+use super::self_field::SelfField;
 use super::spectral::SpectralFluid;
 use crate::state::{Particles, Vec3};
 use rayon::prelude::*;
@@ -87,6 +88,9 @@ pub struct FluidState {
     pub elapsed: f64,
     /// Energy counters.
     pub counters: FluidCounters,
+    /// The unsteady correction's per-particle disturbances ([`SelfField::state`]; empty when
+    /// it is off).
+    pub own: Vec<f64>,
 }
 
 /// The fluid effect.
@@ -115,6 +119,12 @@ pub struct FluidEffect {
     /// The fluid takes the particles' drag reaction (false: a fluid held at rest, the mean
     /// field's own assumption, ch8 §4.1, a reference that does not conserve momentum).
     two_way: bool,
+    /// The unsteady undisturbed-velocity correction: each particle's own disturbance of the
+    /// fluid, taken out of the velocity its drag sees (None: off).
+    self_field: Option<SelfField>,
+    /// Linear drag coefficient of each particle at the last evaluation [N s/m] (computed with
+    /// the unsteady correction only, 0 otherwise).
+    coef: Vec<f64>,
 }
 
 impl FluidEffect {
@@ -157,7 +167,21 @@ impl FluidEffect {
             elapsed: 0.0,
             counters: FluidCounters::default(),
             two_way: true,
+            self_field: None,
+            coef: Vec::new(),
         }
+    }
+
+    /// Turns on the unsteady undisturbed-velocity correction ([`SelfField`]) for `particles`
+    /// particles, in place of the steady one.
+    pub fn set_unsteady_correction(&mut self, particles: usize) {
+        self.mobility = None;
+        self.self_field = Some(SelfField::new(&self.fluid, self.rho_f, particles));
+    }
+
+    /// The self-induced velocity particle `i` sees under the unsteady correction (None: off).
+    pub fn self_velocity(&self, i: usize) -> Option<Vec3> {
+        self.self_field.as_ref().map(|s| s.seen(i))
     }
 
     /// Holds the fluid out of the particles' reaction (one-way coupling): the drag acts on the
@@ -200,9 +224,17 @@ impl FluidEffect {
             (self.closure, self.rho_f, self.fluid.nu, self.mean_phi);
         let local = self.fraction == FractionSource::Local;
         let mean_law = DragAt::new(closure, mean_phi);
-        let one = |(i, f): (usize, &mut Vec3)| {
+        let own = self.self_field.as_ref();
+        // The drag's linear coefficient |F|/|W| of each particle, for the screening of the
+        // unsteady correction (ch8-9 §3).
+        let mut coef = std::mem::take(&mut self.coef);
+        coef.resize(p.len(), 0.0);
+        let one = |i: usize, f: &mut Vec3, c: &mut f64| {
             let x = p.pos[i];
-            let uf = interpolate(u, &x, n, h);
+            let mut uf = interpolate(u, &x, n, h);
+            if let Some(sf) = own {
+                uf -= sf.seen(i);
+            }
             let law = if local {
                 let phi = super::coupling::stencil(&x, n, h)
                     .iter()
@@ -213,25 +245,35 @@ impl FluidEffect {
             } else {
                 mean_law
             };
-            *f = corrected_drag(
-                &law,
-                uf - p.vel[i],
-                2.0 * p.radius[i],
-                rho_f,
-                nu,
-                mobility.map(|m| m.at(&x)),
-            );
+            let slip = uf - p.vel[i];
+            let d = 2.0 * p.radius[i];
+            *f = corrected_drag(&law, slip, d, rho_f, nu, mobility.map(|m| m.at(&x)));
+            if own.is_some() {
+                let w = slip.norm();
+                *c = if w > 0.0 {
+                    f.norm() / w
+                } else {
+                    law.force(Vec3::new(1e-12, 0.0, 0.0), d, rho_f, nu).x / 1e-12
+                };
+            }
         };
         // Below a few thousand particles the thread hand-off costs more than the loop.
+        let work = |(i, (f, c)): (usize, (&mut Vec3, &mut f64))| one(i, f, c);
         if p.len() < 4096 {
-            self.drag.iter_mut().enumerate().for_each(one);
+            self.drag
+                .iter_mut()
+                .zip(coef.iter_mut())
+                .enumerate()
+                .for_each(work);
         } else {
             self.drag
                 .par_iter_mut()
+                .zip(coef.par_iter_mut())
                 .enumerate()
                 .with_min_len(1024)
-                .for_each(one);
+                .for_each(work);
         }
+        self.coef = coef;
         self.accel = Vec3::zeros();
         if let Some(d) = self.drive {
             let m_p: f64 = p.mass.iter().sum();
@@ -338,6 +380,14 @@ impl FluidEffect {
         self.counters.drive_on_fluid +=
             uniform.dot(&(0.5 * (mean_u + mean_after))) * l * l * l * dt_f;
         self.counters.fluid_steps += 1;
+        if let (true, Some(sf)) = (self.two_way, self.self_field.as_mut()) {
+            // Fluid momentum is taken up by the particles' drag at γ = Σc/(ρ_f L³): the
+            // Brinkman screening of a particle's disturbance by the others (its own drag does
+            // not see it), ch8-9 §3.
+            let others = self.coef.len().saturating_sub(1) as f64 / self.coef.len().max(1) as f64;
+            let screening = others * self.coef.iter().sum::<f64>() / (self.rho_f * l * l * l);
+            sf.step(&p.pos, &self.impulse, dt_f, screening);
+        }
         for j in self.impulse.iter_mut() {
             *j = Vec3::zeros();
         }
@@ -357,6 +407,10 @@ impl FluidEffect {
             since: self.since,
             elapsed: self.elapsed,
             counters: self.counters,
+            own: self
+                .self_field
+                .as_ref()
+                .map_or_else(Vec::new, SelfField::state),
         }
     }
 
@@ -392,6 +446,16 @@ impl FluidEffect {
         self.since = s.since;
         self.elapsed = s.elapsed;
         self.counters = s.counters;
+        match self.self_field.as_mut() {
+            Some(sf) => sf.restore(&s.own, p.len())?,
+            None if !s.own.is_empty() => {
+                return Err(
+                    "fluid state holds the unsteady correction's disturbances, the scene has none"
+                        .to_string(),
+                )
+            }
+            None => {}
+        }
         Ok(())
     }
 
@@ -461,5 +525,7 @@ impl FluidEffect {
         cells * (3 * 16 + copies * 8 + 12 * 16)
             + self.phi.capacity() * 8
             + (self.drag.capacity() + self.impulse.capacity()) * 24
+            + self.coef.capacity() * 8
+            + self.self_field.as_ref().map_or(0, SelfField::heap_bytes)
     }
 }

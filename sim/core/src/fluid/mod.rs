@@ -8,4 +8,5 @@ pub mod coupling;
 pub mod drag;
 pub mod effect;
 pub mod fft;
+pub mod self_field;
 pub mod spectral;

@@ -161,6 +161,11 @@ impl SpectralFluid {
         });
     }
 
+    /// The coupling filter's gain at the mode of flat index `i` (1 without a filter).
+    pub fn gain_at(&self, i: usize) -> f64 {
+        self.gain.as_ref().map_or(1.0, |g| g[i])
+    }
+
     /// The grid velocity the particles see: filtered by [`Self::set_filter`], None without a
     /// filter (then it is [`Self::velocity`]).
     pub fn filtered_velocity(&self) -> Option<[Vec<f64>; 3]> {

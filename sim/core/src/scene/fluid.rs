@@ -32,8 +32,9 @@ struct FluidSpec {
     re_t: Option<f64>,
     /// Drag closure: stokes, wen_yu, beetstra, tenneti or koch_sangani (default tenneti).
     closure: Option<Closure>,
-    /// Undisturbed-velocity correction of the point particle (default true).
-    correction: Option<bool>,
+    /// Undisturbed-velocity correction of the point particle: true (steady), false, or
+    /// "unsteady" (default: steady where c M < 0.5).
+    correction: Option<CorrectionKey>,
     /// Width Δ [m] of the Gaussian filter between fluid and particles, G(k) = exp(−k²Δ²/24),
     /// in (0, L/2] (default none: the drag sees the grid velocity at the particle).
     filter_width: Option<f64>,
@@ -58,6 +59,22 @@ struct FluidSpec {
     drive_relax_steps: Option<f64>,
     /// Fluid frames every this many particle frames, ≥ 1 (default 1).
     publish_every: Option<u64>,
+}
+
+/// `correction = true | false | "steady" | "unsteady" | "off"`.
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(untagged)]
+enum CorrectionKey {
+    Flag(bool),
+    Name(String),
+}
+
+/// Which undisturbed-velocity correction a scene asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Correction {
+    Steady,
+    Unsteady,
+    Off,
 }
 
 /// What the fluid needs of the resolved particle step.
@@ -261,53 +278,68 @@ impl Scene {
             }
         };
         let two_way = spec.two_way.unwrap_or(true);
-        let mobility = match spec.correction {
+        let asked = match &spec.correction {
+            None => None,
+            Some(CorrectionKey::Flag(true)) => Some(Correction::Steady),
+            Some(CorrectionKey::Flag(false)) => Some(Correction::Off),
+            Some(CorrectionKey::Name(v)) => Some(match v.as_str() {
+                "steady" => Correction::Steady,
+                "unsteady" => Correction::Unsteady,
+                "off" => Correction::Off,
+                other => {
+                    return Err(self.err(
+                        S,
+                        Some("correction"),
+                        format!("'{other}' is out of range; allowed: true, false, \"steady\", \"unsteady\", \"off\""),
+                    ))
+                }
+            }),
+        };
+        let correction = match asked {
             // A fluid at rest holds no disturbance of the particle's own to take out.
-            Some(true) if !two_way => {
+            Some(Correction::Steady | Correction::Unsteady) if !two_way => {
                 return Err(self.err(
                     S,
                     Some("correction"),
                     "a fluid held at rest (two_way = false) has no self-induced velocity to correct; allowed: correction = false with two_way = false",
                 ))
             }
-            _ if !two_way => None,
-            // The correction's self-mobility is that of the unfiltered trilinear kernel; a
-            // filter wider than the cell already takes most of the particle's own disturbance
-            // out of the velocity it sees.
-            Some(true) if filter.is_some() => {
+            _ if !two_way => Correction::Off,
+            // The steady correction's self-mobility is that of the unfiltered trilinear kernel;
+            // the unsteady one tracks the filtered modes too.
+            Some(Correction::Steady) if filter.is_some() => {
                 return Err(self.err(
                     S,
                     Some("correction"),
-                    "the undisturbed-velocity correction assumes the unfiltered coupling; allowed: correction = false with filter_width",
+                    "the steady undisturbed-velocity correction assumes the unfiltered coupling; allowed: correction = \"unsteady\" or false with filter_width",
                 ))
             }
-            None | Some(false) if filter.is_some() => None,
-            Some(true) if c_m > 0.5 => {
+            None if filter.is_some() => Correction::Off,
+            Some(Correction::Steady) if c_m > 0.5 => {
                 return Err(self.err(
                     S,
                     Some("correction"),
                     format!(
-                        "the undisturbed-velocity correction needs c M < 0.5 (particles well below a cell); here c M = {c_m:.3}; allowed: correction = false, or fewer cells"
+                        "the steady undisturbed-velocity correction needs c M < 0.5 (particles well below a cell); here c M = {c_m:.3}; allowed: correction = \"unsteady\" or false, or fewer cells"
                     ),
                 ))
             }
-            Some(true) => Some(mobility),
-            Some(false) => None,
+            Some(c) => c,
             None if c_m > 0.5 => {
                 table.warnings.push(format!(
-                    "undisturbed-velocity correction off: c M = {c_m:.3} > 0.5 (particles are not well below a cell, dx = {:.2} D); the drag sees the fluid velocity the particles themselves disturb (ch8-9 §3)",
+                    "undisturbed-velocity correction off: c M = {c_m:.3} > 0.5 (particles are not well below a cell, dx = {:.2} D); the drag sees the fluid velocity the particles themselves disturb (ch8-9 §3); correction = \"unsteady\" takes it out",
                     h / diam
                 ));
-                None
+                Correction::Off
             }
-            None => Some(mobility),
+            None => Correction::Steady,
         };
+        let mobility = (correction == Correction::Steady).then_some(mobility);
         let z = vec![0.0; n * n * n];
         let mut fluid = SpectralFluid::new(n, l.x, nu, [z.clone(), z.clone(), z]);
         if let Some(w) = filter {
             fluid.set_filter(w);
         }
-        let correction = mobility.is_some();
         if !two_way && drive.is_some() {
             return Err(self.err(
                 S,
@@ -325,6 +357,9 @@ impl Scene {
             drive,
             body,
         );
+        if correction == Correction::Unsteady {
+            effect.set_unsteady_correction(p.len());
+        }
         if !two_way {
             effect.set_one_way();
             table.warnings.push(
@@ -349,9 +384,14 @@ impl Scene {
                 "-",
                 "ch8-9 §7",
             ),
+            // 0 off, 1 steady, 2 unsteady.
             Resolved::new(
                 "correction",
-                f64::from(u8::from(correction)),
+                match correction {
+                    Correction::Off => 0.0,
+                    Correction::Steady => 1.0,
+                    Correction::Unsteady => 2.0,
+                },
                 "-",
                 "ch8-9 §3",
             ),

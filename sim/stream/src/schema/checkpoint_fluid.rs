@@ -3,15 +3,20 @@
 //! the last fluid step (`fluid_phi`); the particle rows carry the drag impulse owed to the fluid
 //! since that step (`fluid_impulse_*`); the metadata hold the sub-step clock, the drive's
 //! integrated acceleration and the energy counters, as exact decimal (shortest round-trip)
-//! text. Everything is stored bit for bit, so a resumed run continues exactly.
+//! text. With the unsteady undisturbed-velocity correction the particle rows also carry each
+//! particle's own disturbance of the fluid as a list (`fluid_self`: re, im of x, y, z per mode,
+//! then the velocity it sees). Everything is stored bit for bit, so a resumed run continues
+//! exactly.
 
 use super::{arr_f64, f64_field, f64s, meta, SchemaError};
-use arrow::array::{ArrayRef, RecordBatch};
-use arrow::datatypes::Field;
+use arrow::array::{Array, ArrayRef, Float64Array, LargeListArray, RecordBatch};
+use arrow::buffer::OffsetBuffer;
+use arrow::datatypes::{DataType, Field};
 use grains_core::fluid::effect::{FluidCounters, FluidState};
 use grains_core::fluid::fft::C64;
 use grains_core::Vec3;
 use std::collections::HashMap;
+use std::sync::Arc;
 
 const T: &str = "checkpoint";
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -44,6 +49,22 @@ pub(crate) fn encode(
         cols.push((
             f64_field(&format!("fluid_im_{ax}")),
             on_cells(&mut spec.iter().map(|c| c.im)),
+        ));
+    }
+    if !f.own.is_empty() {
+        // One list per row: the particle rows hold their share, the others none.
+        let stride = f.own.len() / n.max(1);
+        let lens = (0..n + h + cells).map(|r| if r < n { stride } else { 0 });
+        let item = Arc::new(Field::new("item", DataType::Float64, false));
+        let list = LargeListArray::new(
+            item.clone(),
+            OffsetBuffer::from_lengths(lens),
+            Arc::new(Float64Array::from(f.own.clone())),
+            None,
+        );
+        cols.push((
+            Field::new("fluid_self", DataType::LargeList(item), false),
+            Arc::new(list),
         ));
     }
     let local = !f.phi.is_empty();
@@ -114,6 +135,29 @@ pub(crate) fn decode(b: &RecordBatch, rows: &[u8]) -> Result<Option<FluidState>,
     let impulse = (0..impulse_axes[0].len())
         .map(|k| Vec3::new(impulse_axes[0][k], impulse_axes[1][k], impulse_axes[2][k]))
         .collect();
+    let own = match b.column_by_name("fluid_self") {
+        None => Vec::new(),
+        Some(c) => {
+            let list = c
+                .as_any()
+                .downcast_ref::<LargeListArray>()
+                .ok_or_else(|| SchemaError {
+                    topic: T,
+                    message: "column 'fluid_self' is not a list of f64".to_string(),
+                })?;
+            let values = list
+                .values()
+                .as_any()
+                .downcast_ref::<Float64Array>()
+                .ok_or_else(|| SchemaError {
+                    topic: T,
+                    message: "column 'fluid_self' does not hold f64".to_string(),
+                })?;
+            let offsets = list.value_offsets();
+            let (start, end) = (offsets[0] as usize, offsets[list.len()] as usize);
+            values.values()[start..end].to_vec()
+        }
+    };
     let local = meta(b, T, "grains.fluid.local_fraction")? == "true";
     let phi = if local {
         pick("fluid_phi", 2)?
@@ -139,5 +183,6 @@ pub(crate) fn decode(b: &RecordBatch, rows: &[u8]) -> Result<Option<FluidState>,
             drive_on_fluid: num("drive_on_fluid")?,
             fluid_steps: num("fluid_steps")? as u64,
         },
+        own,
     }))
 }

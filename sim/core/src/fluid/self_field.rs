@@ -1,0 +1,322 @@
+//! The unsteady undisturbed-velocity correction (ch8-9 §3): each particle's own disturbance of
+//! the grid fluid, tracked exactly for the linearised (Stokes) part of the solver's step, so the
+//! drag can see the fluid velocity without it, at any particle-to-cell size ratio.
+//!
+//! The steady correction of [`super::coupled::SelfMobility`] takes the self-induced velocity as
+//! the steady Stokes response to the present force, which holds only while the particle is well
+//! below a cell. With d ≈ Δx the disturbance is neither small nor steady: a force held for a
+//! time t moves the fluid of the particle's cells by ∝ t until viscosity carries it over the
+//! cell (Δx²/ν), and a moving particle leaves it behind. Here every particle carries the Fourier
+//! modes ŝ(k) of the velocity its own reaction has put into the fluid, on the modes the solver
+//! keeps but the mean (2/3 rule, half of them: the field is real; k = 0 is the frame the
+//! closures' slip is measured in, not the particle's to take out). A fluid step of Δt with
+//! the particle's impulse J spread at x advances them as the solver's Heun step with integrating
+//! factor does for a force held over the step, without the advective term:
+//!
+//!   ŝ ← e ŝ + ½Δt (1 + e) G P f̂,   e = exp(−νk²Δt),   f̂ = −J/(Δt ρ_f Δx³) S(k; x),
+//!
+//! with S(k; x) = Σ_c w_c e^{−ik·x_c} the transform of the trilinear weights (separable per
+//! axis), P the projection and G the coupling filter's gain. The particle sees its own part of
+//! the grid velocity interpolated at x, u_s = n⁻³ Σ_k G ŝ(k) S*(k; x) (real part), which the
+//! drag subtracts from the interpolated fluid velocity.
+//!
+//! The other particles brake the fluid a particle moves: their drag takes fluid momentum at
+//! the rate γ = Σ_j c_j/(ρ_f L³) (c_j the linear drag coefficient |F|/|W|), so the decay rate of
+//! ŝ(k) is νk² + γ ⟨|S(k)|²⟩ G², ⟨|S|²⟩ = Π_a (2 + cos k_a Δx)/3 the position average of the
+//! kernel's transfer (Brinkman screening, in the mean over the others' positions). With heavy
+//! particles in a light fluid γ ≫ νk² (ρ_s/ρ_f = 1000, φ = 0.2: γ ≈ 6 √T0/D against νk² ≲ 1):
+//! unscreened, a particle's tracked disturbance grows past the whole fluid velocity, which the
+//! others' reactions cancel. Exact for the linear part of the scheme with one particle (the
+//! same arithmetic on the same modes); what it leaves out is the advection of the particle's
+//! disturbance by the flow and the fluctuations of the others' positions and velocities.
+
+use super::spectral::SpectralFluid;
+use crate::state::Vec3;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// One kept Fourier mode.
+#[derive(Debug, Clone, Copy)]
+struct Mode {
+    /// Integer wavenumbers, each in [−m_max, m_max].
+    m: [i32; 3],
+    /// Wavevector [1/m].
+    k: [f64; 3],
+    k2: f64,
+    /// Coupling filter gain G(k) (1 without a filter).
+    gain: f64,
+    /// 2: each mode stands for itself and −k.
+    weight: f64,
+    /// Share of the screening rate this mode feels: the position average of |S(k; x)|² (the
+    /// trilinear kernel's), times G² with a filter.
+    screen: f64,
+}
+
+/// A particle's own disturbance of the fluid, on the solver's modes.
+#[derive(Debug, Clone)]
+pub struct SelfField {
+    modes: Vec<Mode>,
+    m_max: i32,
+    n: usize,
+    h: f64,
+    nu: f64,
+    rho_f: f64,
+    /// ŝ per particle and mode: re, im of x, y, z.
+    s: Vec<[f64; 6]>,
+    /// The self-induced velocity each particle sees until the next fluid step [m/s].
+    seen: Vec<Vec3>,
+}
+
+/// Particles per parallel task (one task holds modes × 48 bytes per particle).
+const CHUNK: usize = 64;
+
+impl SelfField {
+    /// For the modes `fluid` keeps, fluid density `rho_f`, and `particles` particles.
+    pub fn new(fluid: &SpectralFluid, rho_f: f64, particles: usize) -> Self {
+        let n = fluid.n();
+        let l = fluid.l;
+        let signed = |j: usize| {
+            if j <= n / 2 {
+                j as i32
+            } else {
+                j as i32 - n as i32
+            }
+        };
+        let mut modes = Vec::new();
+        let mut m_max = 0;
+        for i in 0..n * n * n {
+            if !fluid.keeps(i) {
+                continue;
+            }
+            let m = [signed(i % n), signed((i / n) % n), signed(i / (n * n))];
+            // Half space: the first nonzero of (m_z, m_y, m_x) positive, and k = 0.
+            // k = 0 is left out: the mean fluid velocity is the frame the closures' slip is
+            // measured in (the particle's share of it is the momentum it gave the box).
+            let first = m.iter().rev().find(|&&v| v != 0).copied().unwrap_or(0);
+            if first <= 0 {
+                continue;
+            }
+            let k = m.map(|v| 2.0 * PI * f64::from(v) / l);
+            m_max = m.iter().fold(m_max, |a, v| a.max(v.abs()));
+            modes.push(Mode {
+                m,
+                k,
+                k2: k[0] * k[0] + k[1] * k[1] + k[2] * k[2],
+                gain: fluid.gain_at(i),
+                weight: 2.0,
+                screen: {
+                    let g = fluid.gain_at(i);
+                    g * g
+                        * m.iter()
+                            .map(|&v| (2.0 + (2.0 * PI * f64::from(v) / n as f64).cos()) / 3.0)
+                            .product::<f64>()
+                },
+            });
+        }
+        Self {
+            s: vec![[0.0; 6]; particles * modes.len()],
+            seen: vec![Vec3::zeros(); particles],
+            modes,
+            m_max,
+            n,
+            h: l / n as f64,
+            nu: fluid.nu,
+            rho_f,
+        }
+    }
+
+    /// Modes per particle.
+    pub fn modes(&self) -> usize {
+        self.modes.len()
+    }
+
+    /// The self-induced velocity particle `i` sees [m/s].
+    pub fn seen(&self, i: usize) -> Vec3 {
+        self.seen[i]
+    }
+
+    /// Per axis, S_a(m) = (1 − f) e^{−i k_m x_0} + f e^{−i k_m (x_0 + Δx)} for m in
+    /// [−m_max, m_max], x_0 the node below x and f its fraction of the cell (the stencil of
+    /// [`super::coupling::stencil`]).
+    fn factors(&self, x: &Vec3) -> [Vec<(f64, f64)>; 3] {
+        let (n, h, m_max) = (self.n, self.h, self.m_max);
+        let nf = n as f64;
+        std::array::from_fn(|a| {
+            let mut s = x[a] / h;
+            if !(0.0..nf).contains(&s) {
+                s = s.rem_euclid(nf);
+            }
+            let i0 = (s as usize).min(n - 1);
+            let f = s - i0 as f64;
+            (-m_max..=m_max)
+                .map(|m| {
+                    let phase = -2.0 * PI * f64::from(m) / nf;
+                    let (s0, c0) = (phase * i0 as f64).sin_cos();
+                    let (s1, c1) = (phase * (i0 + 1) as f64).sin_cos();
+                    ((1.0 - f) * c0 + f * c1, (1.0 - f) * s0 + f * s1)
+                })
+                .collect()
+        })
+    }
+
+    /// S(k; x) for mode `md` from the per-axis factors.
+    fn stencil_transform(&self, fac: &[Vec<(f64, f64)>; 3], md: &Mode) -> (f64, f64) {
+        let o = self.m_max;
+        let [a, b, c] = [0, 1, 2].map(|ax| fac[ax][(md.m[ax] + o) as usize]);
+        let ab = (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0);
+        (ab.0 * c.0 - ab.1 * c.1, ab.0 * c.1 + ab.1 * c.0)
+    }
+
+    /// Advances every particle's disturbance over a fluid step of `dt` with the drag
+    /// `impulse` [N s] of each particle, spread at `pos`, and the others' screening rate
+    /// `screening` = γ [1/s] (module docs), then evaluates the velocity each one sees at `pos`
+    /// until the next fluid step.
+    pub fn step(&mut self, pos: &[Vec3], impulse: &[Vec3], dt: f64, screening: f64) {
+        let nm = self.modes.len();
+        if self.seen.len() != pos.len() {
+            self.s = vec![[0.0; 6]; pos.len() * nm];
+            self.seen = vec![Vec3::zeros(); pos.len()];
+        }
+        let decay: Vec<f64> = self
+            .modes
+            .iter()
+            .map(|md| (-(self.nu * md.k2 + screening * md.screen) * dt).exp())
+            .collect();
+        let cells = (self.n * self.n * self.n) as f64;
+        let to_density = -1.0 / (dt * self.rho_f * self.h.powi(3));
+        let mut s = std::mem::take(&mut self.s);
+        let mut seen = std::mem::take(&mut self.seen);
+        let this = &*self;
+        let one = |i: usize, s: &mut [[f64; 6]]| -> Vec3 {
+            let fac = this.factors(&pos[i]);
+            let f = impulse[i] * to_density;
+            let mut u = Vec3::zeros();
+            for ((md, e), sm) in this.modes.iter().zip(&decay).zip(s.iter_mut()) {
+                // P f: the projection of the real force vector.
+                let kf = (md.k[0] * f.x + md.k[1] * f.y + md.k[2] * f.z) / md.k2;
+                let pf = Vec3::new(f.x - md.k[0] * kf, f.y - md.k[1] * kf, f.z - md.k[2] * kf);
+                let (sr, si) = this.stencil_transform(&fac, md);
+                let c = 0.5 * dt * (1.0 + e) * md.gain;
+                let w = md.weight * md.gain / cells;
+                for a in 0..3 {
+                    let re = sm[2 * a] * e + c * pf[a] * sr;
+                    let im = sm[2 * a + 1] * e + c * pf[a] * si;
+                    sm[2 * a] = re;
+                    sm[2 * a + 1] = im;
+                    // Re(ŝ S*) = re·sr + im·si.
+                    u[a] += w * (re * sr + im * si);
+                }
+            }
+            u
+        };
+        s.par_chunks_mut(nm * CHUNK)
+            .zip(seen.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, (sc, vc))| {
+                for (j, (sp, v)) in sc.chunks_mut(nm).zip(vc.iter_mut()).enumerate() {
+                    *v = one(c * CHUNK + j, sp);
+                }
+            });
+        self.s = s;
+        self.seen = seen;
+    }
+
+    /// The state a checkpoint stores, per particle: ŝ of each mode (re, im of x, y, z), then
+    /// the velocity it sees (x, y, z).
+    pub fn state(&self) -> Vec<f64> {
+        let nm = self.modes.len();
+        let mut out = Vec::with_capacity(self.seen.len() * (6 * nm + 3));
+        for (i, v) in self.seen.iter().enumerate() {
+            for m in &self.s[i * nm..(i + 1) * nm] {
+                out.extend_from_slice(m);
+            }
+            out.extend_from_slice(&[v.x, v.y, v.z]);
+        }
+        out
+    }
+
+    /// Restores a [`SelfField::state`] of `particles` particles.
+    pub fn restore(&mut self, state: &[f64], particles: usize) -> Result<(), String> {
+        let nm = self.modes.len();
+        let stride = 6 * nm + 3;
+        if state.len() != particles * stride {
+            return Err(format!(
+                "self-field state holds {} values; {particles} particles of {nm} modes need {}",
+                state.len(),
+                particles * stride
+            ));
+        }
+        self.s.clear();
+        self.seen.clear();
+        for p in state.chunks(stride) {
+            for m in p[..6 * nm].chunks(6) {
+                self.s.push([m[0], m[1], m[2], m[3], m[4], m[5]]);
+            }
+            self.seen
+                .push(Vec3::new(p[6 * nm], p[6 * nm + 1], p[6 * nm + 2]));
+        }
+        Ok(())
+    }
+
+    /// Heap memory [bytes].
+    pub fn heap_bytes(&self) -> usize {
+        self.s.capacity() * 48
+            + self.seen.capacity() * 24
+            + self.modes.capacity() * std::mem::size_of::<Mode>()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::coupling::{interpolate, spread};
+    use super::*;
+
+    /// The tracked disturbance equals the solver's own response to the particle's force, less
+    /// its mean, when the advective term is negligible (a weak force, so u × ω is second
+    /// order).
+    #[test]
+    fn the_tracked_disturbance_is_the_solvers_response_to_the_particles_force() {
+        let (n, l, nu, rho_f) = (8, 6.0, 0.3, 2.0);
+        let h = l / n as f64;
+        for filter in [0.0, 1.7] {
+            let z = vec![0.0; n * n * n];
+            let mut fluid = SpectralFluid::new(n, l, nu, [z.clone(), z.clone(), z]);
+            fluid.set_filter(filter);
+            let mut sf = SelfField::new(&fluid, rho_f, 1);
+            let mut x = Vec3::new(1.13, 4.71, 2.38);
+            let dt = 0.05;
+            let mut worst: f64 = 0.0;
+            let mut scale: f64 = 0.0;
+            for step in 0..120 {
+                // A force turning in time, on a particle crossing cells.
+                let t = step as f64 * dt;
+                let j = Vec3::new((1.3 * t).cos(), (0.7 * t).sin(), 0.4) * (1e-9 * dt);
+                let mut f = [
+                    vec![0.0; n * n * n],
+                    vec![0.0; n * n * n],
+                    vec![0.0; n * n * n],
+                ];
+                spread(&mut f, &x, &(-j / dt), n, h);
+                for c in f.iter_mut() {
+                    for v in c.iter_mut() {
+                        *v /= rho_f;
+                    }
+                }
+                fluid.step_forced(dt, &f);
+                sf.step(&[x], &[j], dt, 0.0);
+                let u = fluid
+                    .filtered_velocity()
+                    .unwrap_or_else(|| fluid.velocity());
+                // The particle's disturbance about the mean (k = 0 is its momentum, not taken out).
+                let mean = Vec3::from_fn(|a, _| u[a].iter().sum::<f64>() / (n * n * n) as f64);
+                let want = interpolate(&u, &x, n, h) - mean;
+                worst = worst.max((sf.seen(0) - want).norm());
+                scale = scale.max(want.norm());
+                x += Vec3::new(0.031, -0.017, 0.022);
+            }
+            println!("filter {filter}: worst {worst:e} of {scale:e}");
+            assert!(scale > 0.0);
+            assert!(worst < 1e-9 * scale, "{worst:e} of {scale:e}");
+        }
+    }
+}
