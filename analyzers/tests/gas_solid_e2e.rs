@@ -1,8 +1,9 @@
-//! End-to-end gas-solid runs (ch8-9): `grains run` of a two-way coupled HCGSF, recorded, and
-//! the `gas_solid`, `fluid` and `twopoint` analyzers over the recorded MCAP; the
-//! particle phase follows the mean-field ODE, the phases' energy budget closes, the fluid grid
-//! is recorded on `frame/fluid` and agrees with the fluid state the particle frames carry, the
-//! two-point analyzer sees the hydrodynamic channel, and ε = 0.8 cools faster than ε = 1.
+//! End-to-end gas-solid runs (ch8-9): `grains run` of a two-way coupled HCGSF with the unsteady
+//! undisturbed-velocity correction, recorded, and the `gas_solid`, `fluid` and `twopoint`
+//! analyzers over the recorded MCAP; the particle phase follows the mean-field ODE, the phases'
+//! energy budget closes, the fluid grid is recorded on `frame/fluid` and agrees with the fluid
+//! state the particle frames carry, the two-point analyzer sees the hydrodynamic channel, and
+//! ε = 0.8 cools faster than ε = 1.
 
 mod common;
 
@@ -18,7 +19,7 @@ fn scene(eps: f64) -> String {
     format!(
         "name = \"gs\"\nseed = 2\n[domain]\nsolid_fraction = 0.2\n[particles]\ncount = 660\ndiameter = 1.0\ndensity = 1.0\n\
 [initial]\ntemperature = 1.0\n[effects.contact]\nmodel = \"lsd\"\nk_star = 1e5\nrestitution = {eps}\n\
-[effects.fluid]\nmodel = \"spectral\"\ncells = 8\ndensity_ratio = 1000.0\nre_t = 3.0\n\
+[effects.fluid]\nmodel = \"spectral\"\ncells = 8\ndensity_ratio = 1000.0\nre_t = 3.0\ncorrection = \"unsteady\"\n\
 [time]\nduration = 6.0\n[output]\nevery = 1000\n"
     )
 }
@@ -60,8 +61,9 @@ fn a_coupled_cooling_gas_closes_its_budgets_and_records_its_fluid() {
     );
     assert!(t.len() >= 30, "{} gas_solid rows", t.len());
     assert!(last < 0.9, "the gas did not cool: {last}");
-    // The point-particle model cools more slowly than the ODE (the fluid follows the particles'
-    // coarse-grained motion, README); at t* = 6 within 10 %.
+    // The point-particle model (Tenneti drag, the unsteady correction) cools more slowly than
+    // the ODE (the Tenneti fit, and the fluid following the particles' resolved collective
+    // motion, README); at t* = 6 within 10 %.
     assert!((last / last_ode - 1.0).abs() < 0.1, "{last} vs {last_ode}");
     // Energy budget of the two phases, frame to frame (elastic: no collisional loss).
     let res = column(&tables.join("analysis_fluid.arrow"), "budget_residual");
