@@ -141,6 +141,12 @@ duration = 20.0
 /// (d = Δx, c M = 1.6) settling with `correction`, its weight carried by the mean pressure
 /// gradient.
 fn cell_sized_settling(correction: &str) -> f64 {
+    cell_sized_settling_with(correction, "stokes", "mean")
+}
+
+/// As [`cell_sized_settling`] with the drag `closure` and the solid `fraction` the closure sees,
+/// against Stokes.
+fn cell_sized_settling_with(correction: &str, closure: &str, fraction: &str) -> f64 {
     let text = format!(
         r#"
 [domain]
@@ -165,7 +171,8 @@ model = "spectral"
 cells = 8
 density = 1.0
 viscosity = 1.0
-closure = "stokes"
+closure = "{closure}"
+fraction = "{fraction}"
 correction = {correction}
 [time]
 dt = 0.5
@@ -182,7 +189,7 @@ duration = 300.0
     let f = b.stepper.fluid().unwrap();
     let fall = f.mean_velocity().z - b.world.particles.vel[0].z;
     println!(
-        "correction = {correction}: fall speed {fall:.6e} vs Stokes {v_t:.6e} ({:+.4} %)",
+        "correction = {correction}, {closure}, {fraction} fraction: fall speed {fall:.6e} vs Stokes {v_t:.6e} ({:+.4} %)",
         (fall / v_t - 1.0) * 100.0
     );
     fall / v_t - 1.0
@@ -199,6 +206,26 @@ fn a_sphere_as_large_as_a_cell_settles_at_the_stokes_velocity_with_the_unsteady_
     assert!(
         raw > 0.5,
         "uncorrected fall speed only {raw:+e} above Stokes"
+    );
+}
+
+#[test]
+fn a_lone_sphere_reads_no_solid_fraction_of_its_own_with_the_unsteady_correction() {
+    // Wen-Yu, F = (1 + 0.15 Re^0.687)(1 − φ)^−3.65: the local fraction spread from the sphere
+    // itself is V Σw²/Δx³ ≈ 0.15 here, which would slow it by (1 − φ)^2.65. The correction takes
+    // its own volume out with its own disturbance, so it settles as an isolated sphere
+    // (Re_m = 0.01: F = 1.006 at φ → 0).
+    let corrected = cell_sized_settling_with("\"unsteady\"", "wen_yu", "local");
+    let isolated = 1.0 / (1.0 + 0.15 * 0.01f64.powf(0.687)) - 1.0;
+    assert!(
+        (corrected - isolated).abs() < 5e-3,
+        "{corrected:+e} against an isolated sphere's {isolated:+e}"
+    );
+    // With the mean fraction (φ = π/6 / 512) the same.
+    let mean = cell_sized_settling_with("\"unsteady\"", "wen_yu", "mean");
+    assert!(
+        (corrected - mean).abs() < 5e-3,
+        "{corrected:+e} vs {mean:+e}"
     );
 }
 

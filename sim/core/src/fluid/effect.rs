@@ -225,6 +225,7 @@ impl FluidEffect {
         let local = self.fraction == FractionSource::Local;
         let mean_law = DragAt::new(closure, mean_phi);
         let own = self.self_field.as_ref();
+        let inv_cell = 1.0 / (h * h * h);
         // The drag's linear coefficient |F|/|W| of each particle, for the screening of the
         // unsteady correction (ch8-9 §3).
         let mut coef = std::mem::take(&mut self.coef);
@@ -236,12 +237,18 @@ impl FluidEffect {
                 uf -= sf.seen(i);
             }
             let law = if local {
-                let phi = super::coupling::stencil(&x, n, h)
-                    .iter()
-                    .map(|(c, w)| w * phi_grid[*c])
-                    .sum::<f64>()
-                    .clamp(0.0, 0.6);
-                DragAt::new(closure, phi)
+                let st = super::coupling::stencil(&x, n, h);
+                let mut phi = st.iter().map(|(c, w)| w * phi_grid[*c]).sum::<f64>();
+                if own.is_some() {
+                    // The particle's own volume, spread and read back with the same weights
+                    // (V Σw²/Δx³, about 0.3 V/Δx³), is taken out with its own disturbance: the
+                    // closure wants the suspension's fraction around it, which the spread
+                    // estimates without bias only without it.
+                    let r = p.radius[i];
+                    let w2: f64 = st.iter().map(|(_, w)| w * w).sum();
+                    phi -= 4.0 / 3.0 * std::f64::consts::PI * r * r * r * w2 * inv_cell;
+                }
+                DragAt::new(closure, phi.clamp(0.0, 0.6))
             } else {
                 mean_law
             };

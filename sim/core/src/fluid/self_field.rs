@@ -18,7 +18,9 @@
 //! with S(k; x) = Σ_c w_c e^{−ik·x_c} the transform of the trilinear weights (separable per
 //! axis), P the projection and G the coupling filter's gain. The particle sees its own part of
 //! the grid velocity interpolated at x, u_s = n⁻³ Σ_k G ŝ(k) S*(k; x) (real part), which the
-//! drag subtracts from the interpolated fluid velocity.
+//! drag subtracts from the interpolated fluid velocity. With the local solid fraction the
+//! effect also takes the particle's own spread volume out of the fraction its closure reads
+//! (see `FluidEffect::evaluate`).
 //!
 //! The other particles brake the fluid a particle moves: their drag takes fluid momentum at
 //! the rate γ = Σ_j c_j/(ρ_f L³) (c_j the linear drag coefficient |F|/|W|), so the decay rate of
