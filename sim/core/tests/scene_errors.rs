@@ -166,6 +166,16 @@ fn fluid_keys_out_of_range_are_named() {
     .unwrap()
     .build()
     .unwrap();
+    // 128³ keeps 85³/2 modes per particle (14.7 MB): 600 particles hold more than the
+    // correction may.
+    check(
+        &fluid_scene(&format!(
+            "{}correction = \"unsteady\"\n",
+            ok.replace("cells = 8", "cells = 128")
+        ))
+        .replace("count = 50", "count = 600"),
+        &["effects.fluid.correction", "GiB", "allowed: at most 8 GiB"],
+    );
     check(
         &fluid_scene(&format!("{ok}correction = \"transient\"\n")),
         &[

@@ -100,6 +100,11 @@ pub struct ResolvedFluid {
 
 const S: &str = "effects.fluid";
 
+const GIB: f64 = 1024.0 * 1024.0 * 1024.0;
+
+/// The most the unsteady correction's per-particle modes may hold [bytes].
+const UNSTEADY_MAX_BYTES: f64 = 8.0 * GIB;
+
 impl Scene {
     /// Resolves `[effects.fluid]` for the built `world` and the resolved particle step, and adds
     /// its rows and warnings to `table`.
@@ -335,6 +340,27 @@ impl Scene {
             None => Correction::Steady,
         };
         let mobility = (correction == Correction::Steady).then_some(mobility);
+        let mut unsteady_bytes = 0.0;
+        if correction == Correction::Unsteady {
+            // Every particle holds ((2m + 1)³ − 1)/2 modes (m = ⌊n/3⌋, the 2/3 rule's half
+            // space without the mean) of 48 bytes; refuse what this machine class cannot hold.
+            let m = (n / 3) as f64;
+            let modes = ((2.0 * m + 1.0).powi(3) - 1.0) / 2.0;
+            let bytes = p.len() as f64 * modes * 48.0;
+            if bytes > UNSTEADY_MAX_BYTES {
+                let gib = bytes / GIB;
+                let most = UNSTEADY_MAX_BYTES / GIB;
+                return Err(self.err(
+                    S,
+                    Some("correction"),
+                    format!(
+                        "the unsteady correction would hold {gib:.1} GiB ({} particles x {modes} modes x 48 B); allowed: at most {most:.0} GiB, so fewer cells or particles, or correction = false",
+                        p.len()
+                    ),
+                ));
+            }
+            unsteady_bytes = bytes;
+        }
         let z = vec![0.0; n * n * n];
         let mut fluid = SpectralFluid::new(n, l.x, nu, [z.clone(), z.clone(), z]);
         if let Some(w) = filter {
@@ -358,6 +384,12 @@ impl Scene {
             body,
         );
         if correction == Correction::Unsteady {
+            table.rows.push(Resolved::new(
+                "correction_memory",
+                unsteady_bytes,
+                "B",
+                "ch8-9 §3",
+            ));
             effect.set_unsteady_correction(p.len());
         }
         if !two_way {
