@@ -86,113 +86,90 @@ fn fluid_and_particles_exchange_momentum_to_round_off() {
     assert!(drift < 1e-12 * scale, "drift {drift:e}");
 }
 
-#[test]
-fn a_settling_particle_reaches_the_stokes_velocity_with_its_weight_carried() {
-    // One sphere, d = 0.05 of a cell, gravity; the mean pressure gradient carries its weight, so
-    // the fluid far from it is at rest in the frame of zero total momentum (ch8-9 §1.4).
-    let text = r#"
-[domain]
-box = [8.0, 8.0, 8.0]
-[particles]
-count = 1
-diameter = 0.05
-density = 1000.0
-[initial]
-temperature = 0.0
-[reference]
-speed = 1.0e-3
-max_speed = 1.0e-2
-[effects.contact]
-model = "lsd"
-stiffness = 10.0
-restitution = 1.0
-[effects.gravity]
-g = [0.0, 0.0, -0.0152788745]
-[effects.fluid]
-model = "spectral"
-cells = 8
-density = 1.0
-viscosity = 1.0
-closure = "stokes"
-correction = true
-[time]
-dt = 6.9e-3
-duration = 20.0
-"#;
-    let mut b = build(text);
-    let p = &b.world.particles;
-    let (m, d) = (p.mass[0], 2.0 * p.radius[0]);
-    let g = 0.0152788745;
-    let v_t = m * g / (3.0 * std::f64::consts::PI * d);
-    for _ in 0..b.steps {
-        b.stepper.step(&mut b.world, &mut ()).expect("stable");
-    }
-    let f = b.stepper.fluid().unwrap();
-    let fall = f.mean_velocity().z - b.world.particles.vel[0].z;
-    let rel = fall / v_t - 1.0;
-    println!(
-        "fall speed {fall:.6e} vs Stokes {v_t:.6e}: {:+.3} %",
-        rel * 100.0
-    );
-    assert!(rel.abs() < 0.02, "terminal velocity off by {rel:e}");
-}
-
-/// Fall speed relative to the mean fluid, over Stokes, of one sphere as large as a cell
-/// (d = Δx, c M = 1.6) settling with `correction`, its weight carried by the mean pressure
-/// gradient.
-fn cell_sized_settling(correction: &str) -> f64 {
-    cell_sized_settling_with(correction, "stokes", "mean")
-}
-
-/// As [`cell_sized_settling`] with the drag `closure` and the solid `fraction` the closure sees,
-/// against Stokes.
-fn cell_sized_settling_with(correction: &str, closure: &str, fraction: &str) -> f64 {
+/// One sphere of diameter `d` and density 1000 settling under gravity `g` in an 8³ fluid of
+/// side 8 (ρ_f = 1, ν = 1) with the `[effects.fluid]` keys `fluid` added, its weight carried by
+/// the mean pressure gradient, so the fluid far from it is at rest in the frame of zero total
+/// momentum (ch8-9 §1.4): its fall speed relative to the mean fluid over Stokes, less 1, after
+/// `duration` at step `dt` (`speed`: the expected speed, for the fluid step's CFL).
+fn lone_settling(d: f64, g: f64, speed: f64, dt: f64, duration: f64, fluid: &str) -> f64 {
     let text = format!(
         r#"
 [domain]
 box = [8.0, 8.0, 8.0]
 [particles]
 count = 1
-diameter = 1.0
+diameter = {d}
 density = 1000.0
 [initial]
 temperature = 0.0
 [reference]
-speed = 1.0e-2
-max_speed = 1.0e-1
+speed = {speed}
+max_speed = {}
 [effects.contact]
 model = "lsd"
 stiffness = 10.0
 restitution = 1.0
 [effects.gravity]
-g = [0.0, 0.0, -1.8e-4]
+g = [0.0, 0.0, -{g}]
 [effects.fluid]
 model = "spectral"
 cells = 8
 density = 1.0
 viscosity = 1.0
-closure = "{closure}"
-fraction = "{fraction}"
-correction = {correction}
+{fluid}
 [time]
-dt = 0.5
-duration = 300.0
-"#
+dt = {dt}
+duration = {duration}
+"#,
+        10.0 * speed
     );
     let mut b = build(&text);
     let p = &b.world.particles;
-    let (m, d) = (p.mass[0], 2.0 * p.radius[0]);
-    let v_t = m * 1.8e-4 / (3.0 * std::f64::consts::PI * d);
+    let m = p.mass[0];
+    let v_t = m * g / (3.0 * std::f64::consts::PI * d);
     for _ in 0..b.steps {
         b.stepper.step(&mut b.world, &mut ()).expect("stable");
     }
     let f = b.stepper.fluid().unwrap();
     let fall = f.mean_velocity().z - b.world.particles.vel[0].z;
     println!(
-        "correction = {correction}, {closure}, {fraction} fraction: fall speed {fall:.6e} vs Stokes {v_t:.6e} ({:+.4} %)",
+        "d = {d}, {}: fall speed {fall:.6e} vs Stokes {v_t:.6e} ({:+.4} %)",
+        fluid.replace('\n', ", "),
         (fall / v_t - 1.0) * 100.0
     );
     fall / v_t - 1.0
+}
+
+#[test]
+fn a_settling_particle_reaches_the_stokes_velocity_with_its_weight_carried() {
+    // One sphere, d = 0.05 of a cell, the steady correction.
+    let rel = lone_settling(
+        0.05,
+        0.0152788745,
+        1e-3,
+        6.9e-3,
+        20.0,
+        "closure = \"stokes\"\ncorrection = true",
+    );
+    assert!(rel.abs() < 0.02, "terminal velocity off by {rel:e}");
+}
+
+/// [`lone_settling`] of a sphere as large as a cell (d = Δx, c M = 1.6) with `correction`, the
+/// drag `closure` and the solid `fraction` the closure sees.
+fn cell_sized_settling_with(correction: &str, closure: &str, fraction: &str) -> f64 {
+    lone_settling(
+        1.0,
+        1.8e-4,
+        1e-2,
+        0.5,
+        300.0,
+        &format!("closure = \"{closure}\"\nfraction = \"{fraction}\"\ncorrection = {correction}"),
+    )
+}
+
+/// [`cell_sized_settling_with`] with Stokes drag at the mean fraction.
+fn cell_sized_settling(correction: &str) -> f64 {
+    cell_sized_settling_with(correction, "stokes", "mean")
 }
 
 #[test]
