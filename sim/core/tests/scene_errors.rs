@@ -166,6 +166,14 @@ fn fluid_keys_out_of_range_are_named() {
     .unwrap()
     .build()
     .unwrap();
+    check(
+        &fluid_scene(&format!("{ok}correction = 3\n")),
+        &[
+            "effects.fluid.correction",
+            "3 is out of range",
+            "\"unsteady\"",
+        ],
+    );
     // 128³ keeps 85³/2 modes per particle (14.7 MB): 600 particles hold more than the
     // correction may.
     check(
@@ -180,7 +188,7 @@ fn fluid_keys_out_of_range_are_named() {
         &fluid_scene(&format!("{ok}correction = \"transient\"\n")),
         &[
             "effects.fluid.correction",
-            "'transient' is out of range",
+            "\"transient\" is out of range",
             "\"steady\", \"unsteady\", \"off\"",
         ],
     );

@@ -47,14 +47,12 @@ struct Mode {
     k2: f64,
     /// Coupling filter gain G(k) (1 without a filter).
     gain: f64,
-    /// 2: each mode stands for itself and −k.
-    weight: f64,
     /// Share of the screening rate this mode feels: the position average of |S(k; x)|² (the
     /// trilinear kernel's), times G² with a filter.
     screen: f64,
 }
 
-/// A particle's own disturbance of the fluid, on the solver's modes.
+/// Every particle's own disturbance of the fluid, on the solver's modes.
 #[derive(Debug, Clone)]
 pub struct SelfField {
     modes: Vec<Mode>,
@@ -91,9 +89,10 @@ impl SelfField {
                 continue;
             }
             let m = [signed(i % n), signed((i / n) % n), signed(i / (n * n))];
-            // Half space: the first nonzero of (m_z, m_y, m_x) positive, and k = 0.
-            // k = 0 is left out: the mean fluid velocity is the frame the closures' slip is
-            // measured in (the particle's share of it is the momentum it gave the box).
+            // Half space: the first nonzero of (m_z, m_y, m_x) positive (each mode stands for
+            // itself and −k). k = 0 is left out: the mean fluid velocity is the frame the
+            // closures' slip is measured in (the particle's share of it is the momentum it gave
+            // the box).
             let first = m.iter().rev().find(|&&v| v != 0).copied().unwrap_or(0);
             if first <= 0 {
                 continue;
@@ -105,7 +104,6 @@ impl SelfField {
                 k,
                 k2: k[0] * k[0] + k[1] * k[1] + k[2] * k[2],
                 gain: fluid.gain_at(i),
-                weight: 2.0,
                 screen: {
                     let g = fluid.gain_at(i);
                     g * g
@@ -175,6 +173,9 @@ impl SelfField {
     /// until the next fluid step.
     pub fn step(&mut self, pos: &[Vec3], impulse: &[Vec3], dt: f64, screening: f64) {
         let nm = self.modes.len();
+        if nm == 0 {
+            return;
+        }
         if self.seen.len() != pos.len() {
             self.s = vec![[0.0; 6]; pos.len() * nm];
             self.seen = vec![Vec3::zeros(); pos.len()];
@@ -199,7 +200,8 @@ impl SelfField {
                 let pf = Vec3::new(f.x - md.k[0] * kf, f.y - md.k[1] * kf, f.z - md.k[2] * kf);
                 let (sr, si) = this.stencil_transform(&fac, md);
                 let c = 0.5 * dt * (1.0 + e) * md.gain;
-                let w = md.weight * md.gain / cells;
+                // Twice the half space: each mode and its conjugate at −k.
+                let w = 2.0 * md.gain / cells;
                 for a in 0..3 {
                     let re = sm[2 * a] * e + c * pf[a] * sr;
                     let im = sm[2 * a + 1] * e + c * pf[a] * si;

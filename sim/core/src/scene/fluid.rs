@@ -34,7 +34,7 @@ struct FluidSpec {
     closure: Option<Closure>,
     /// Undisturbed-velocity correction of the point particle: true (steady), false, or
     /// "unsteady" (default: steady where c M < 0.5).
-    correction: Option<CorrectionKey>,
+    correction: Option<toml::Value>,
     /// Width Δ [m] of the Gaussian filter between fluid and particles, G(k) = exp(−k²Δ²/24),
     /// in (0, L/2] (default none: the drag sees the grid velocity at the particle).
     filter_width: Option<f64>,
@@ -59,14 +59,6 @@ struct FluidSpec {
     drive_relax_steps: Option<f64>,
     /// Fluid frames every this many particle frames, ≥ 1 (default 1).
     publish_every: Option<u64>,
-}
-
-/// `correction = true | false | "steady" | "unsteady" | "off"`.
-#[derive(Debug, Clone, serde::Deserialize)]
-#[serde(untagged)]
-enum CorrectionKey {
-    Flag(bool),
-    Name(String),
 }
 
 /// Which undisturbed-velocity correction a scene asks for.
@@ -283,22 +275,21 @@ impl Scene {
             }
         };
         let two_way = spec.two_way.unwrap_or(true);
+        // `correction = true | false | "steady" | "unsteady" | "off"`.
         let asked = match &spec.correction {
             None => None,
-            Some(CorrectionKey::Flag(true)) => Some(Correction::Steady),
-            Some(CorrectionKey::Flag(false)) => Some(Correction::Off),
-            Some(CorrectionKey::Name(v)) => Some(match v.as_str() {
-                "steady" => Correction::Steady,
-                "unsteady" => Correction::Unsteady,
-                "off" => Correction::Off,
-                other => {
-                    return Err(self.err(
-                        S,
-                        Some("correction"),
-                        format!("'{other}' is out of range; allowed: true, false, \"steady\", \"unsteady\", \"off\""),
-                    ))
-                }
-            }),
+            Some(toml::Value::Boolean(true)) => Some(Correction::Steady),
+            Some(toml::Value::Boolean(false)) => Some(Correction::Off),
+            Some(toml::Value::String(v)) if v == "steady" => Some(Correction::Steady),
+            Some(toml::Value::String(v)) if v == "unsteady" => Some(Correction::Unsteady),
+            Some(toml::Value::String(v)) if v == "off" => Some(Correction::Off),
+            Some(other) => {
+                return Err(self.err(
+                    S,
+                    Some("correction"),
+                    format!("{other} is out of range; allowed: true, false, \"steady\", \"unsteady\", \"off\""),
+                ))
+            }
         };
         let correction = match asked {
             // A fluid at rest holds no disturbance of the particle's own to take out.
