@@ -1,7 +1,8 @@
 //! Criterion bench of the gas-solid step's parts (ch8-9 §7 cost knobs), on this machine:
 //! `fluid_step/<n>` one spectral fluid step with forcing on n³ cells (n = 16, 64, 128),
 //! `coupling/<n>` the drag evaluation and exchange of one particle step for the hcgsf particles
-//! (N = 10313) against an n³ grid, and `particle_step/{dem,dem+fluid}` a whole particle step of
+//! (N = 10313) against an n³ grid, `self_field/<n>` the unsteady correction's fluid-step work
+//! for the same particles (n = 8, 16), and `particle_step/{dem,dem+fluid}` a whole particle step of
 //! hcgsf without and with its fluid (16³, the fluid step amortised over its substeps), and with
 //! the fluid but without its unsteady undisturbed-velocity correction, so one run gives the
 //! ratios the README quotes.
@@ -9,6 +10,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use grains_core::fluid::drag::Closure;
 use grains_core::fluid::effect::{FluidEffect, FractionSource};
+use grains_core::fluid::self_field::SelfField;
 use grains_core::fluid::spectral::SpectralFluid;
 use grains_core::rng::Rng;
 use grains_core::scene::Scene;
@@ -60,6 +62,23 @@ fn bench(c: &mut Criterion) {
                 e.evaluate(&p);
                 e.exchange(&p, dt);
             })
+        });
+    }
+    g.finish();
+
+    // The unsteady correction's work per fluid step: every particle's modes advanced and read.
+    let mut g = c.benchmark_group("self_field");
+    g.sample_size(10).measurement_time(Duration::from_secs(8));
+    for n in [8usize, 16] {
+        let built = scene.build().expect("hcgsf builds");
+        let p = &built.world.particles;
+        let l = built.world.domain.lengths().x;
+        let z = vec![0.0; n * n * n];
+        let fluid = SpectralFluid::new(n, l, 1.0 / 3.0, [z.clone(), z.clone(), z]);
+        let mut sf = SelfField::new(&fluid, 1e-3, p.len());
+        let impulse: Vec<_> = p.vel.iter().map(|v| v * 1e-6).collect();
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| sf.step(&p.pos, &impulse, 2e-2, 6.0))
         });
     }
     g.finish();
