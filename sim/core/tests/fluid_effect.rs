@@ -327,3 +327,43 @@ fn a_one_way_fluid_stays_at_rest_while_the_koch_sangani_drag_cools_at_the_mean_f
     println!("one-way drag to t* = {t_star:.3}: lost {got:.5} of T0, mean field {want:.5}");
     assert!((got / want - 1.0).abs() < 0.03, "{got} vs {want}");
 }
+
+/// T/T0 at t* = 5 of hcgsf-small (ch8 Table 8.1 at L/D = 12, elastic, two-way) with the
+/// `correction` given, and eq. 8.2's value.
+fn hcgsf_small_at_5(correction: &str) -> (f64, f64) {
+    let text = include_str!("../../scenes/hcgsf-small.toml")
+        .replace(
+            "correction = \"unsteady\"",
+            &format!("correction = {correction}"),
+        )
+        .replace("duration = 20.0", "duration = 5.0");
+    let mut b = build(&text);
+    let t0 = b.world.particles.temperature();
+    for _ in 0..b.steps {
+        b.stepper.step(&mut b.world, &mut ()).expect("stable");
+    }
+    let t_star = b.world.time * t0.sqrt();
+    let (a, bb) = grains_core::fluid::drag::mean_field(0.2, 1.0, 1000.0, 3.0);
+    let ode = grains_core::fluid::drag::mean_field_temperature(a, bb, t_star);
+    let t = b.world.particles.temperature() / t0;
+    println!("correction = {correction}: T/T0 = {t:.5} at t* = {t_star:.3}, eq. 8.2 {ode:.5}");
+    (t, ode)
+}
+
+#[test]
+fn the_unsteady_correction_brings_the_coupled_cooling_gas_toward_the_mean_field() {
+    // The two-way gas cools more slowly than eq. 8.2 when each particle's drag sees its own
+    // disturbance of the fluid (+2.7 % at t* = 5 over five seeds, README); taking it out leaves
+    // +0.9 % (the fluid following the particles' resolved collective motion); without the
+    // others' screening the tracked disturbance is too large and the gas cools faster than
+    // eq. 8.2 (−1.3 %). One seed has a spread of about 0.2 %.
+    let (off, ode) = hcgsf_small_at_5("false");
+    let (on, _) = hcgsf_small_at_5("\"unsteady\"");
+    let (off, on) = (off / ode - 1.0, on / ode - 1.0);
+    assert!(off > 0.015, "uncorrected {off:+e}");
+    assert!(
+        on < 0.6 * off,
+        "corrected {on:+e} against uncorrected {off:+e}"
+    );
+    assert!(on > -0.006, "over-corrected: {on:+e}");
+}
