@@ -367,3 +367,18 @@ fn the_unsteady_correction_brings_the_coupled_cooling_gas_toward_the_mean_field(
     );
     assert!(on > -0.006, "over-corrected: {on:+e}");
 }
+
+#[test]
+fn a_sphere_three_cells_wide_settles_at_the_stokes_velocity_with_the_unsteady_correction() {
+    // A hard case for a point particle: d = 3 Δx (c M ≈ 5), its reaction spread on far fewer
+    // nodes than its size; the tracked disturbance is still that of the scheme's own modes.
+    let rel = lone_settling(
+        3.0,
+        2.0e-5,
+        1e-2,
+        0.5,
+        300.0,
+        "closure = \"stokes\"\ncorrection = \"unsteady\"",
+    );
+    assert!(rel.abs() < 0.02, "off by {rel:e}");
+}
