@@ -372,6 +372,8 @@ fn the_unsteady_correction_brings_the_coupled_cooling_gas_toward_the_mean_field(
 fn a_sphere_three_cells_wide_settles_at_the_stokes_velocity_with_the_unsteady_correction() {
     // A hard case for a point particle: d = 3 Δx (c M ≈ 5), its reaction spread on far fewer
     // nodes than its size; the tracked disturbance is still that of the scheme's own modes.
+    // Uncorrected, the drag feeds on the sphere's own wake and the state turns non-finite
+    // within 90 steps.
     let rel = lone_settling(
         3.0,
         2.0e-5,
