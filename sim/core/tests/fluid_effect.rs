@@ -92,7 +92,27 @@ fn fluid_and_particles_exchange_momentum_to_round_off() {
 /// momentum (ch8-9 §1.4): its fall speed relative to the mean fluid over Stokes, less 1, after
 /// `duration` at step `dt` (`speed`: the expected speed, for the fluid step's CFL).
 fn lone_settling(d: f64, g: f64, speed: f64, dt: f64, duration: f64, fluid: &str) -> f64 {
-    let text = format!(
+    let text = lone_scene(d, g, speed, dt, duration, fluid);
+    let mut b = build(&text);
+    let p = &b.world.particles;
+    let m = p.mass[0];
+    let v_t = m * g / (3.0 * std::f64::consts::PI * d);
+    for _ in 0..b.steps {
+        b.stepper.step(&mut b.world, &mut ()).expect("stable");
+    }
+    let f = b.stepper.fluid().unwrap();
+    let fall = f.mean_velocity().z - b.world.particles.vel[0].z;
+    println!(
+        "d = {d}, {}: fall speed {fall:.6e} vs Stokes {v_t:.6e} ({:+.4} %)",
+        fluid.replace('\n', ", "),
+        (fall / v_t - 1.0) * 100.0
+    );
+    fall / v_t - 1.0
+}
+
+/// The scene of [`lone_settling`].
+fn lone_scene(d: f64, g: f64, speed: f64, dt: f64, duration: f64, fluid: &str) -> String {
+    format!(
         r#"
 [domain]
 box = [8.0, 8.0, 8.0]
@@ -122,22 +142,7 @@ dt = {dt}
 duration = {duration}
 "#,
         10.0 * speed
-    );
-    let mut b = build(&text);
-    let p = &b.world.particles;
-    let m = p.mass[0];
-    let v_t = m * g / (3.0 * std::f64::consts::PI * d);
-    for _ in 0..b.steps {
-        b.stepper.step(&mut b.world, &mut ()).expect("stable");
-    }
-    let f = b.stepper.fluid().unwrap();
-    let fall = f.mean_velocity().z - b.world.particles.vel[0].z;
-    println!(
-        "d = {d}, {}: fall speed {fall:.6e} vs Stokes {v_t:.6e} ({:+.4} %)",
-        fluid.replace('\n', ", "),
-        (fall / v_t - 1.0) * 100.0
-    );
-    fall / v_t - 1.0
+    )
 }
 
 #[test]
@@ -372,8 +377,6 @@ fn the_unsteady_correction_brings_the_coupled_cooling_gas_toward_the_mean_field(
 fn a_sphere_three_cells_wide_settles_at_the_stokes_velocity_with_the_unsteady_correction() {
     // A hard case for a point particle: d = 3 Δx (c M ≈ 5), its reaction spread on far fewer
     // nodes than its size; the tracked disturbance is still that of the scheme's own modes.
-    // Uncorrected, the drag feeds on the sphere's own wake and the state turns non-finite
-    // within 90 steps.
     let rel = lone_settling(
         3.0,
         2.0e-5,
@@ -383,4 +386,22 @@ fn a_sphere_three_cells_wide_settles_at_the_stokes_velocity_with_the_unsteady_co
         "closure = \"stokes\"\ncorrection = \"unsteady\"",
     );
     assert!(rel.abs() < 0.02, "off by {rel:e}");
+    // Uncorrected, its drag feeds on its own wake by 0.64 per fluid step at this particle step
+    // (run anyway, the state turned non-finite within 90 steps): the scene is refused at load.
+    let text = lone_scene(
+        3.0,
+        2.0e-5,
+        1e-2,
+        0.5,
+        300.0,
+        "closure = \"stokes\"\ncorrection = false",
+    );
+    let err = match Scene::parse("test.toml", &text).expect("parses").build() {
+        Ok(_) => panic!("the uncorrected three-cell sphere was accepted"),
+        Err(e) => e.to_string(),
+    };
+    println!("{err}");
+    for want in ["effects.fluid.correction", "would diverge", "\"unsteady\""] {
+        assert!(err.contains(want), "{err}");
+    }
 }

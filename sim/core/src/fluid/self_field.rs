@@ -106,10 +106,7 @@ impl SelfField {
                 gain: fluid.gain_at(i),
                 screen: {
                     let g = fluid.gain_at(i);
-                    g * g
-                        * m.iter()
-                            .map(|&v| (2.0 + (2.0 * PI * f64::from(v) / n as f64).cos()) / 3.0)
-                            .product::<f64>()
+                    g * g * fluid.kernel_transfer(i)
                 },
             });
         }

@@ -161,6 +161,40 @@ impl SpectralFluid {
         });
     }
 
+    /// The position average of |S(k)|² for the trilinear spread-and-read kernel at the mode of
+    /// flat index `i`, Π_a (2 + cos 2πm_a/n)/3 (S the transform of the weights).
+    pub fn kernel_transfer(&self, i: usize) -> f64 {
+        let n = self.n;
+        let signed = |j: usize| {
+            if j <= n / 2 {
+                j as i32
+            } else {
+                j as i32 - n as i32
+            }
+        };
+        let m = [signed(i % n), signed((i / n) % n), signed(i / (n * n))];
+        m.iter()
+            .map(|&v| (2.0 + (2.0 * std::f64::consts::PI * f64::from(v) / n as f64).cos()) / 3.0)
+            .product::<f64>()
+    }
+
+    /// κ = n⁻³ Σ_k G² ⟨|S(k)|²⟩ over the kept modes but the mean: a particle's reaction read
+    /// back at its own position through the grid, per unit force density, position-averaged.
+    /// A drag of linear coefficient c that sees its own disturbance feeds back on itself by
+    /// c Δt κ/(3 ρ_f Δx³) per fluid step of Δt at the alternating mode (the projection keeps
+    /// 2/3, the step's response to a force alternating each step is Δt/2).
+    pub fn self_coupling(&self) -> f64 {
+        let cells = self.keep.len();
+        (0..cells)
+            .filter(|&i| self.keep[i] && self.k2[i] > 0.0)
+            .map(|i| {
+                let g = self.gain_at(i);
+                g * g * self.kernel_transfer(i)
+            })
+            .sum::<f64>()
+            / cells as f64
+    }
+
     /// The coupling filter's gain at the mode of flat index `i` (1 without a filter).
     pub fn gain_at(&self, i: usize) -> f64 {
         self.gain.as_ref().map_or(1.0, |g| g[i])

@@ -220,9 +220,6 @@ impl Scene {
         let rate = beta * p.len() as f64 * (1.0 / m_p + 1.0 / m_f);
         let cfl = self.fraction_key("cfl", spec.cfl, 0.2)?;
         let coupling = self.fraction_key("coupling", spec.coupling, 0.1)?;
-        let dt_f = (cfl * h / speed).min(coupling / rate);
-        let substeps = ((dt_f / dt).floor() as u64).max(1);
-        let dt_fluid = substeps as f64 * dt;
         // The particle step resolves the drag of one particle (explicit, ch8-9 §7).
         let drag_rate = beta / p.mass[0];
         if drag_rate * dt > 0.1 {
@@ -235,22 +232,6 @@ impl Scene {
                 ),
             ));
         }
-        let relax_steps = match spec.drive_relax_steps {
-            None => 20.0,
-            Some(v) if v >= 1.0 && v.is_finite() => v,
-            Some(v) => {
-                return Err(self.err(
-                    S,
-                    Some("drive_relax_steps"),
-                    format!("{v} is out of range; allowed: >= 1"),
-                ))
-            }
-        };
-        let drive = drive.map(|(axis, w)| SlipDrive {
-            axis,
-            slip: w,
-            relax: relax_steps * dt_fluid,
-        });
         let publish_every = spec.publish_every.unwrap_or(1);
         if publish_every == 0 {
             return Err(self.err(S, Some("publish_every"), "0 is out of range; allowed: >= 1"));
@@ -357,6 +338,48 @@ impl Scene {
         if let Some(w) = filter {
             fluid.set_filter(w);
         }
+        // Fluid step: CFL on the largest speed, the coupling limit on the relaxation rate of the
+        // slip between the phases, r = β N (1/M_p + 1/M_f) (ch8-9 §7), and, where the drag sees
+        // the particle's own disturbance (no unsteady correction), its feedback on itself:
+        // β Δt κ/(3 ρ_f Δx³) per fluid step (`SpectralFluid::self_coupling`), held at 1/2
+        // (a sphere whose gain passes 1 has its drag grow step by step, ch8-9 §7).
+        let mut dt_f = (cfl * h / speed).min(coupling / rate);
+        let self_rate = if two_way && correction != Correction::Unsteady {
+            beta * fluid.self_coupling() / (3.0 * rho_f * h * h * h)
+        } else {
+            0.0
+        };
+        if self_rate > 0.0 {
+            dt_f = dt_f.min(0.5 / self_rate);
+        }
+        let substeps = ((dt_f / dt).floor() as u64).max(1);
+        let dt_fluid = substeps as f64 * dt;
+        if self_rate * dt_fluid > 0.5 {
+            return Err(self.err(
+                S,
+                Some("correction"),
+                format!(
+                    "the drag feeds back on the particle's own disturbance of the fluid by {:.2} per fluid step of {dt_fluid:.3e} s (the particle step), above 0.5: the coupling would diverge; allowed: correction = \"unsteady\", a smaller [time] dt, fewer cells or a denser fluid",
+                    self_rate * dt_fluid
+                ),
+            ));
+        }
+        let relax_steps = match spec.drive_relax_steps {
+            None => 20.0,
+            Some(v) if v >= 1.0 && v.is_finite() => v,
+            Some(v) => {
+                return Err(self.err(
+                    S,
+                    Some("drive_relax_steps"),
+                    format!("{v} is out of range; allowed: >= 1"),
+                ))
+            }
+        };
+        let drive = drive.map(|(axis, w)| SlipDrive {
+            axis,
+            slip: w,
+            relax: relax_steps * dt_fluid,
+        });
         if !two_way && drive.is_some() {
             return Err(self.err(
                 S,
