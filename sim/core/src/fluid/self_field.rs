@@ -75,20 +75,13 @@ impl SelfField {
     pub fn new(fluid: &SpectralFluid, rho_f: f64, particles: usize) -> Self {
         let n = fluid.n();
         let l = fluid.l;
-        let signed = |j: usize| {
-            if j <= n / 2 {
-                j as i32
-            } else {
-                j as i32 - n as i32
-            }
-        };
         let mut modes = Vec::new();
         let mut m_max = 0;
         for i in 0..n * n * n {
             if !fluid.keeps(i) {
                 continue;
             }
-            let m = [signed(i % n), signed((i / n) % n), signed(i / (n * n))];
+            let m = fluid.mode(i);
             // Half space: the first nonzero of (m_z, m_y, m_x) positive (each mode stands for
             // itself and −k). k = 0 is left out: the mean fluid velocity is the frame the
             // closures' slip is measured in (the particle's share of it is the momentum it gave

@@ -161,9 +161,9 @@ impl SpectralFluid {
         });
     }
 
-    /// The position average of |S(k)|² for the trilinear spread-and-read kernel at the mode of
-    /// flat index `i`, Π_a (2 + cos 2πm_a/n)/3 (S the transform of the weights).
-    pub fn kernel_transfer(&self, i: usize) -> f64 {
+    /// The integer wavenumbers (m_x, m_y, m_z) of the mode of flat index `i`, each in
+    /// (−n/2, n/2].
+    pub fn mode(&self, i: usize) -> [i32; 3] {
         let n = self.n;
         let signed = |j: usize| {
             if j <= n / 2 {
@@ -172,8 +172,15 @@ impl SpectralFluid {
                 j as i32 - n as i32
             }
         };
-        let m = [signed(i % n), signed((i / n) % n), signed(i / (n * n))];
-        m.iter()
+        [signed(i % n), signed((i / n) % n), signed(i / (n * n))]
+    }
+
+    /// The position average of |S(k)|² for the trilinear spread-and-read kernel at the mode of
+    /// flat index `i`, Π_a (2 + cos 2πm_a/n)/3 (S the transform of the weights).
+    pub fn kernel_transfer(&self, i: usize) -> f64 {
+        let n = self.n;
+        self.mode(i)
+            .iter()
             .map(|&v| (2.0 + (2.0 * std::f64::consts::PI * f64::from(v) / n as f64).cos()) / 3.0)
             .product::<f64>()
     }
