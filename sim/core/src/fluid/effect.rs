@@ -3,13 +3,15 @@
 //! [`super::coupling`].
 //!
 //! Every particle step the drag of the closure is evaluated at each particle against the fluid
-//! velocity of the last fluid step (trilinear, with the undisturbed-velocity correction of
-//! [`super::coupled`]) and added to the particle forces with the other effects; the velocity it
+//! velocity of the last fluid step (trilinear, with the steady undisturbed-velocity correction
+//! of [`super::coupled`] or the unsteady one of [`super::self_field`], which also takes the
+//! particle's own volume out of a local solid fraction) and added to the particle forces with
+//! the other effects; the velocity it
 //! sees is the one the dashpots see. The particles' drag impulses are summed, and every
 //! `substeps` particle steps the fluid takes one step of the summed time with the opposite of
 //! those impulses spread on the grid as a force density, so the momentum the fluid gains is the
-//! momentum the particles lost, to round-off (the fluid step is chosen by its CFL and coupling
-//! limits, ch8-9 §7; the particle step by the contacts).
+//! momentum the particles lost, to round-off (the fluid step is chosen by its CFL, coupling and
+//! self-feedback limits, ch8-9 §7; the particle step by the contacts).
 //!
 //! With a coupling filter (`filter_width`, ch8-9 §7) the drag sees the Gaussian-filtered fluid
 //! velocity and the reaction is filtered with the same kernel ([`SpectralFluid::set_filter`]).
