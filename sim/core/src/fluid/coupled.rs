@@ -176,12 +176,26 @@ pub(crate) fn corrected_drag(
 ) -> Vec3 {
     let f0 = law.force(slip, d, rho_f, nu);
     let Some(m) = m else { return f0 };
-    let c = if slip.norm() > 0.0 {
-        f0.norm() / slip.norm()
+    let c = linear_coefficient(law, slip, f0, d, rho_f, nu);
+    solve_correction(&m, c, f0)
+}
+
+/// The closure's linear coefficient c = |F|/|W| for the drag `f` at slip `slip` (its limit at
+/// zero slip when the slip vanishes) [N s/m].
+pub(crate) fn linear_coefficient(
+    law: &DragAt,
+    slip: Vec3,
+    f: Vec3,
+    d: f64,
+    rho_f: f64,
+    nu: f64,
+) -> f64 {
+    let w = slip.norm();
+    if w > 0.0 {
+        f.norm() / w
     } else {
         law.force(Vec3::new(1e-12, 0.0, 0.0), d, rho_f, nu).x / 1e-12
-    };
-    solve_correction(&m, c, f0)
+    }
 }
 
 impl CoupledBox {

@@ -22,7 +22,7 @@
 //! W = ⟨v⟩ − ⟨u⟩ relaxes to its target with time τ: g = (W* − W)/(τ (1 + M_p/M_f)) − ΣF_d/M_p.
 //! A body force on the particles (gravity) is carried by a mean pressure gradient in the same way.
 
-use super::coupled::{corrected_drag, SelfMobility};
+use super::coupled::{corrected_drag, linear_coefficient, SelfMobility};
 use super::coupling::{interpolate, solid_fraction, spread};
 use super::drag::{Closure, DragAt};
 use super::fft::C64;
@@ -258,12 +258,7 @@ impl FluidEffect {
             let d = 2.0 * p.radius[i];
             *f = corrected_drag(&law, slip, d, rho_f, nu, mobility.map(|m| m.at(&x)));
             if own.is_some() {
-                let w = slip.norm();
-                *c = if w > 0.0 {
-                    f.norm() / w
-                } else {
-                    law.force(Vec3::new(1e-12, 0.0, 0.0), d, rho_f, nu).x / 1e-12
-                };
+                *c = linear_coefficient(&law, slip, *f, d, rho_f, nu);
             }
         };
         // Below a few thousand particles the thread hand-off costs more than the loop.

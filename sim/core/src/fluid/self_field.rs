@@ -120,6 +120,16 @@ impl SelfField {
         self.modes.len()
     }
 
+    /// Modes per particle on an n³ grid, without building one: ((2m + 1)³ − 1)/2 with
+    /// m = ⌊n/3⌋ (the 2/3 rule's half space without the mean), as [`SelfField::new`] keeps.
+    pub fn modes_on(n: usize) -> usize {
+        let side = 2 * (n / 3) + 1;
+        (side * side * side - 1) / 2
+    }
+
+    /// Bytes each particle's modes hold.
+    pub const BYTES_PER_MODE: usize = 48;
+
     /// The self-induced velocity particle `i` sees [m/s].
     pub fn seen(&self, i: usize) -> Vec3 {
         self.seen[i]
@@ -254,7 +264,7 @@ impl SelfField {
 
     /// Heap memory [bytes].
     pub fn heap_bytes(&self) -> usize {
-        self.s.capacity() * 48
+        self.s.capacity() * Self::BYTES_PER_MODE
             + self.seen.capacity() * 24
             + self.modes.capacity() * std::mem::size_of::<Mode>()
     }
@@ -309,6 +319,7 @@ mod tests {
                 x += Vec3::new(0.031, -0.017, 0.022);
             }
             println!("filter {filter}: worst {worst:e} of {scale:e}");
+            assert_eq!(sf.modes(), SelfField::modes_on(n));
             assert!(scale > 0.0);
             assert!(worst < 1e-9 * scale, "{worst:e} of {scale:e}");
         }

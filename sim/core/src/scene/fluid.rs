@@ -11,6 +11,7 @@ use crate::effects::Resolved;
 use crate::fluid::coupled::SelfMobility;
 use crate::fluid::drag::{mean_field, Closure};
 use crate::fluid::effect::{FluidEffect, FractionSource, SlipDrive};
+use crate::fluid::self_field::SelfField;
 use crate::fluid::spectral::SpectralFluid;
 use crate::state::Vec3;
 use crate::step::World;
@@ -314,11 +315,9 @@ impl Scene {
         let mobility = (correction == Correction::Steady).then_some(mobility);
         let mut unsteady_bytes = 0.0;
         if correction == Correction::Unsteady {
-            // Every particle holds ((2m + 1)³ − 1)/2 modes (m = ⌊n/3⌋, the 2/3 rule's half
-            // space without the mean) of 48 bytes; refuse what this machine class cannot hold.
-            let m = (n / 3) as f64;
-            let modes = ((2.0 * m + 1.0).powi(3) - 1.0) / 2.0;
-            let bytes = p.len() as f64 * modes * 48.0;
+            // Refuse what this machine class cannot hold, before the grid is built.
+            let modes = SelfField::modes_on(n);
+            let bytes = (p.len() * modes * SelfField::BYTES_PER_MODE) as f64;
             if bytes > UNSTEADY_MAX_BYTES {
                 let gib = bytes / GIB;
                 let most = UNSTEADY_MAX_BYTES / GIB;
@@ -326,8 +325,9 @@ impl Scene {
                     S,
                     Some("correction"),
                     format!(
-                        "the unsteady correction would hold {gib:.1} GiB ({} particles x {modes} modes x 48 B); allowed: at most {most:.0} GiB, so fewer cells or particles, or correction = false",
-                        p.len()
+                        "the unsteady correction would hold {gib:.1} GiB ({} particles x {modes} modes x {} B); allowed: at most {most:.0} GiB, so fewer cells or particles, or correction = false",
+                        p.len(),
+                        SelfField::BYTES_PER_MODE
                     ),
                 ));
             }
