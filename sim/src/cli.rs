@@ -90,7 +90,8 @@ pub enum Peer {
 pub enum BenchScene {
     /// Frictionless dilute gas, φ = 0.0827, simple-cubic start (integration-dominated).
     Dilute,
-    /// Dense frictional simple shear, φ = 0.55, µ_f = 0.5, γ̇ = 1 (contact-dominated).
+    /// Dense frictional simple shear, φ = 0.55, µ_f = 0.5, γ̇ = 1 (contact-dominated); also
+    /// compares the stress ratio µ = τ/P and the pressure with the peer's.
     Shear,
 }
 
@@ -114,6 +115,18 @@ pub struct BenchArgs {
     /// Steps to time.
     #[arg(long, default_value_t = 2000)]
     pub steps: u64,
+    /// Normal restitution coefficient ε of the LSD contact, in (0, 1); sets γ_n for every code
+    /// (default: γ_n = 88, ε = 0.733).
+    #[arg(long)]
+    pub restitution: Option<f64>,
+    /// Shear only: sliding friction coefficient µ_f, >= 0 (0: frictionless spheres, still
+    /// through the peers' history pair styles).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    pub mu: f64,
+    /// Shear only: shear rate γ̇ [1/s] in (0, 10]; the stiffness in shear units is
+    /// k/(ρ d³ γ̇²) = 5.2e4/γ̇², the time step stays 1e-4 (smaller rates: more steps per strain).
+    #[arg(long, default_value_t = 1.0)]
+    pub rate: f64,
     /// Thread (grains) and MPI rank (peers) counts to measure, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "1,2")]
     pub threads_list: Vec<usize>,

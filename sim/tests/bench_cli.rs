@@ -72,8 +72,49 @@ fn shear_bench_warms_up_and_compares_with_lammps_when_installed() {
         .expect("warm-up temperature");
     assert!(t_rel > 1e-3 && t_rel < 10.0, "T/(gamma_dot d)^2 = {t_rel}");
     assert!(out.contains("window mean T") && out.contains("physics agrees"));
+    // grains' stress ratio from its diagnostics run: a sheared dense flow has 0 < µ < 1.5.
+    let mu: f64 = out
+        .lines()
+        .find(|l| l.starts_with("grains (untimed run with diagnostics)"))
+        .and_then(|l| l.split("mu = tau/P ").nth(1))
+        .and_then(|l| l.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .expect("grains' stress line");
+    assert!(mu > 0.0 && mu < 1.5, "mu = {mu}");
+    assert!(out.contains("stress agrees"));
     if have_lmp {
         assert!(out.contains("ratio: "));
-        assert!(out.contains("lammps gran/hooke (history), 1 MPI rank(s)"));
+        // LAMMPS' own stress line, compared with grains'.
+        assert!(out.lines().any(
+            |l| l.starts_with("lammps gran/hooke (history), 1 MPI rank(s)")
+                && l.contains("mu = tau/P")
+        ));
+    }
+}
+
+#[test]
+fn bench_refuses_flags_out_of_range() {
+    for (args, want) in [
+        (
+            &["--restitution", "1.2"][..],
+            "--restitution 1.2: allowed 0 < restitution < 1",
+        ),
+        (
+            &["--scene", "shear", "--mu", "-0.1"][..],
+            "--mu -0.1: allowed mu >= 0",
+        ),
+        (
+            &["--scene", "shear", "--rate", "0"][..],
+            "--rate 0: allowed 0 < rate <= 10",
+        ),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_grains"))
+            .arg("bench")
+            .args(args)
+            .args(["--peer", "none", "--steps", "1"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(want), "{args:?}: {err}");
     }
 }

@@ -1,25 +1,29 @@
 //! `grains bench`: grains beside LAMMPS and LIGGGHTS on the same initial state, in one command.
 //!
 //! Scenes (`--scene`), both LSD with d = 1, m = 1, k_n = 1e5, γ_n = 88 (LAMMPS: damping force
-//! m_eff γ_n v_n), Δt = 1e-4 (t_c/70), skin 0.2 d, with grains on the LAMMPS half-step dashpot
-//! velocity so every code integrates the same scheme:
+//! m_eff γ_n v_n; `--restitution` sets another), Δt = 1e-4 (t_c/70), skin 0.2 d, with grains on
+//! the LAMMPS half-step dashpot velocity so every code integrates the same scheme:
 //! - `dilute`: the peers' standard granular gas, frictionless, simple-cubic start at spacing
 //!   1.85 d (φ = 0.0827), T0 = 1; integration-dominated (0.3 neighbours per sphere).
-//! - `shear`: dense frictional simple shear, φ = 0.55, µ_f = 0.5, k_t = 2/7 k_n, γ̇ = 1 (γ̇ t_c =
-//!   0.007, k/(ρ d³ γ̇²) = 5.2e4), contact-dominated. grains shears an fcc start for `--warmup-strain` (untimed); every
-//!   code then starts from that state with empty contact histories, the peers in a box tilted
-//!   by grains' image offset (`fix deform xy erate remap v`).
+//! - `shear`: dense frictional simple shear, φ = 0.55, µ_f = 0.5 (`--mu`), k_t = 2/7 k_n, γ̇ = 1
+//!   (`--rate`; γ̇ t_c = 0.007, k/(ρ d³ γ̇²) = 5.2e4), contact-dominated. grains shears an fcc start for
+//!   `--warmup-strain` (untimed); every code then starts from that state with empty contact
+//!   histories, the peers in a box tilted by grains' image offset (`fix deform xy erate remap
+//!   v`).
 //!
 //! For every thread/rank count it prints particle-steps per second, the peers' own timing
 //! tables and a line `ratio: X` (grains over the better peer at the largest count), and checks
 //! that the physics agrees within statistical error (dilute: the temperature decay over the
-//! window; shear: the window mean of the peculiar temperature), so speed is compared at equal
-//! physics.
+//! window; shear: the window means of the peculiar temperature, of the stress ratio µ = τ/P and
+//! of the pressure), so speed is compared at equal physics. grains' stress comes from one more,
+//! untimed run of the window with the per-pair diagnostics on (they cost time; the timed runs
+//! go without).
 
 use crate::cli::{BenchArgs, BenchScene, Peer};
 use crate::cmd::sweep::block_mean;
 use crate::peers::{lammps, liggghts, PeerResult, PeerScene, PeerShear};
 use anyhow::Context;
+use grains_core::effects::damping_ratio_from_restitution;
 use grains_core::scene::Scene;
 use grains_core::state::mass_weighted_temperature;
 use grains_core::step::World;
@@ -28,6 +32,8 @@ use std::time::Instant;
 
 /// A benchmark scene: grains' scene text and what the peers must reproduce.
 struct Case {
+    /// Shear rate γ̇ [1/s] (0 at rest).
+    rate: f64,
     text: String,
     peer: PeerScene,
     /// Untimed grains steps whose end state every code starts from.
@@ -38,22 +44,42 @@ const K_N: f64 = 1e5;
 const GAMMA_N: f64 = 88.0;
 const DT: f64 = 1e-4;
 const SKIN: f64 = 0.2;
+/// Reduced mass of two unit spheres.
+const M_R: f64 = 0.5;
 
-fn common_keys(steps: u64) -> String {
+/// LAMMPS' γ_n [1/s]: 88 unless `--restitution` asks for another ε, then 2 ζ sqrt(k/m_r) with
+/// ζ of ch2 §5.1 (b_n = m_r γ_n).
+fn gamma_n(a: &BenchArgs) -> anyhow::Result<f64> {
+    match a.restitution {
+        None => Ok(GAMMA_N),
+        Some(e) if e > 0.0 && e < 1.0 => {
+            Ok(2.0 * damping_ratio_from_restitution(e) * (K_N / M_R).sqrt())
+        }
+        Some(e) => anyhow::bail!("--restitution {e}: allowed 0 < restitution < 1"),
+    }
+}
+
+fn common_keys(steps: u64, gamma_n: f64) -> String {
     format!(
         "[effects.contact]\nmodel = \"lsd\"\nstiffness = {K_N:?}\ndamping = {b:?}\n\
          [time]\ndt = {DT:?}\nsteps = {steps}\nskin = {SKIN:?}\ndashpot_velocity = \"half_step\"\n",
         // LAMMPS' γ_n multiplies the reduced mass (m/2 for equal spheres); grains' damping is b_n.
-        b = 0.5 * GAMMA_N,
+        b = M_R * gamma_n,
     )
 }
 
 /// The peers' settings: the shared LSD constants with this box, window and shear.
-fn peer_scene(box_l: f64, steps: u64, sample_every: u64, shear: Option<PeerShear>) -> PeerScene {
+fn peer_scene(
+    box_l: f64,
+    gamma_n: f64,
+    steps: u64,
+    sample_every: u64,
+    shear: Option<PeerShear>,
+) -> PeerScene {
     PeerScene {
         box_l,
         k_n: K_N,
-        gamma_n: GAMMA_N,
+        gamma_n,
         dt: DT,
         skin: SKIN,
         steps,
@@ -62,57 +88,78 @@ fn peer_scene(box_l: f64, steps: u64, sample_every: u64, shear: Option<PeerShear
     }
 }
 
-fn dilute(a: &BenchArgs) -> Case {
+fn dilute(a: &BenchArgs, gamma_n: f64) -> Case {
     let box_l = a.n_side as f64 * 1.85;
     let text = format!(
         "name = \"bench-dilute\"\nkind = \"cooling\"\nseed = 11\n[domain]\nbox = [{box_l:?}, {box_l:?}, {box_l:?}]\n\
          [particles]\ncount = {n}\ndiameter = 1.0\nmass = 1.0\n\
          [initial]\nplacement = \"lattice\"\ntemperature = 1.0\n{c}",
         n = a.n_side.pow(3),
-        c = common_keys(a.steps),
+        c = common_keys(a.steps, gamma_n),
     );
     Case {
+        rate: 0.0,
         text,
-        peer: peer_scene(box_l, a.steps, a.steps.max(1), None),
+        peer: peer_scene(box_l, gamma_n, a.steps, a.steps.max(1), None),
         warmup: 0,
     }
 }
 
-const SHEAR_RATE: f64 = 1.0;
 const SHEAR_PHI: f64 = 0.55;
-const SHEAR_MU: f64 = 0.5;
 
-fn shear(a: &BenchArgs) -> Case {
+fn shear(a: &BenchArgs, gamma_n: f64) -> anyhow::Result<Case> {
+    anyhow::ensure!(
+        a.mu >= 0.0 && a.mu.is_finite(),
+        "--mu {}: allowed mu >= 0",
+        a.mu
+    );
+    // γ̇ Δt ≤ 1e-3 keeps the strain per step small beside the contact step (t_c/70).
+    anyhow::ensure!(
+        a.rate > 0.0 && a.rate <= 10.0,
+        "--rate {}: allowed 0 < rate <= 10 (gamma_dot dt <= 1e-3)",
+        a.rate
+    );
+    let rate = a.rate;
+    // µ_f = 0: smooth spheres (no tangential law); the peers keep their history style at xmu 0.
+    let friction = if a.mu > 0.0 {
+        format!(
+            "[effects.friction]\nmodel = \"tangential_spring\"\nmu = {:?}\n",
+            a.mu
+        )
+    } else {
+        String::new()
+    };
     let n = a.n_side.pow(3);
     let box_l = (n as f64 * std::f64::consts::PI / 6.0 / SHEAR_PHI).cbrt();
     let text = format!(
         "name = \"bench-shear\"\nkind = \"shear\"\nseed = 11\n[domain]\nsolid_fraction = {SHEAR_PHI:?}\n\
          [particles]\ncount = {n}\ndiameter = 1.0\nmass = 1.0\n\
          [initial]\nplacement = \"fcc\"\ntemperature = {t0:?}\n\
-         [effects.friction]\nmodel = \"tangential_spring\"\nmu = {SHEAR_MU:?}\n\
-         [shear]\nrate = {SHEAR_RATE:?}\n[output]\nstress = false\n{c}",
+         {friction}[shear]\nrate = {rate:?}\n[output]\nstress = false\n{c}",
         // Hot, 25 (γ̇ d)², so that collisions melt the lattice before the shear locks its planes
         // (a start at (γ̇ d)² deforms the lattice affinely to 10 % overlaps by strain 0.25 at
         // N = 2e4); the flow cools to its steady ≈ 0.35 (γ̇ d)² within the warm-up.
-        t0 = 25.0 * SHEAR_RATE * SHEAR_RATE,
-        c = common_keys(a.steps),
+        t0 = 25.0 * rate * rate,
+        c = common_keys(a.steps, gamma_n),
     );
-    Case {
+    Ok(Case {
+        rate,
         text,
         peer: peer_scene(
             box_l,
+            gamma_n,
             a.steps,
             (a.steps / 100).max(1),
             Some(PeerShear {
-                rate: SHEAR_RATE,
+                rate,
                 tilt: 0.0,
-                boost: 0.5 * SHEAR_RATE * box_l,
-                mu: SHEAR_MU,
+                boost: 0.5 * rate * box_l,
+                mu: a.mu,
                 k_t: 2.0 / 7.0 * K_N,
             }),
         ),
-        warmup: (a.warmup_strain / (SHEAR_RATE * DT)).round() as u64,
-    }
+        warmup: (a.warmup_strain / (rate * DT)).round() as u64,
+    })
 }
 
 fn build(text: &str) -> anyhow::Result<grains_core::scene::Built> {
@@ -146,13 +193,43 @@ struct Row {
     secs: f64,
     /// Temperature samples from the start, every `sample_every` steps.
     t: Vec<f64>,
+    /// Shear stress τ and pressure P at the same samples (empty if not measured).
+    stress: Vec<(f64, f64)>,
+}
+
+/// τ = −P_xy and P = tr P/3 of grains over the window, every `sample_every` steps from step 0,
+/// from one more run of the window with the per-pair diagnostics on (untimed).
+fn grains_stress(text: &str, start: &World, s: &PeerScene) -> anyhow::Result<Vec<(f64, f64)>> {
+    let mut b = build(text)?;
+    b.world = start.clone();
+    b.stepper.set_diagnostics(true);
+    b.stepper.ensure_primed(&b.world);
+    let mut out = Vec::new();
+    let mut sample = |b: &grains_core::scene::Built| -> anyhow::Result<()> {
+        let p = b
+            .stepper
+            .stress(&b.world)
+            .ok_or_else(|| anyhow::anyhow!("the stress needs the per-pair diagnostics"))?
+            .total();
+        out.push((-p[0][1], (p[0][0] + p[1][1] + p[2][2]) / 3.0));
+        Ok(())
+    };
+    sample(&b)?;
+    for k in 1..=s.steps {
+        b.stepper.step(&mut b.world, &mut ())?;
+        if k % s.sample_every == 0 {
+            sample(&b)?;
+        }
+    }
+    Ok(out)
 }
 
 /// Runs the benchmark.
 pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
+    let gamma_n = gamma_n(&a)?;
     let mut case = match a.scene {
-        BenchScene::Dilute => dilute(&a),
-        BenchScene::Shear => shear(&a),
+        BenchScene::Dilute => dilute(&a, gamma_n),
+        BenchScene::Shear => shear(&a, gamma_n)?,
     };
     let mut built = build(&case.text)?;
     if case.warmup > 0 {
@@ -164,10 +241,10 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
         println!(
             "warm-up: {} steps (strain {:.2}) in {:.1} s, peculiar T {:.4} = {:.4} (gamma_dot d)^2",
             case.warmup,
-            SHEAR_RATE * DT * case.warmup as f64,
+            case.rate * DT * case.warmup as f64,
             w.elapsed().as_secs_f64(),
             temperature(&built.world),
-            temperature(&built.world) / (SHEAR_RATE * SHEAR_RATE)
+            temperature(&built.world) / (case.rate * case.rate)
         );
     }
     let start = built.world.clone();
@@ -252,6 +329,7 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
             cores: threads,
             secs,
             t,
+            stress: Vec::new(),
         });
     }
     let grains_rows = rows.len();
@@ -294,6 +372,7 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
                 cores: ranks,
                 secs: r.loop_seconds,
                 t: r.t.iter().map(|t| t * dof).collect(),
+                stress: r.stress,
             });
         }
     }
@@ -313,7 +392,15 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
     let ok = if s.shear.is_none() {
         decay_agrees(&rows, t0, n)
     } else {
-        mean_agrees(&rows, s.sample_every)
+        let ok_t = mean_agrees(&rows, s.sample_every);
+        let g = Row {
+            label: "grains (untimed run with diagnostics)".into(),
+            cores: 1,
+            secs: f64::NAN,
+            t: Vec::new(),
+            stress: grains_stress(&case.text, &start, &s)?,
+        };
+        ok_t & stress_agrees(&g, &rows[grains_rows..], case.rate)
     };
     let top = *a.threads_list.iter().max().unwrap_or(&1);
     let g = rows[..grains_rows]
@@ -361,6 +448,45 @@ fn decay_agrees(rows: &[Row], t0: f64, n: usize) -> bool {
         "physics {}: every decay within 3 sigma = {:.2e} of grains'",
         if ok { "agrees" } else { "differs" },
         3.0 * sigma
+    );
+    ok
+}
+
+/// Dense shear: the window means of µ = τ/P and of P/(ρ d² γ̇²) (ρ of the unit sphere), samples
+/// after the start with a 5-block standard error, of every peer that reports its pressure tensor
+/// within 3 combined standard errors of grains'. ch4 V9 puts µ at ≈ 0.35 in the inertial regime
+/// for µ_f ≥ 0.1; this is the same quantity from a trusted code on the same state.
+fn stress_agrees(grains: &Row, peers: &[Row], rate: f64) -> bool {
+    let rho = 1.0 / (std::f64::consts::PI / 6.0);
+    let scale = rho * rate * rate;
+    let stats = |r: &Row| {
+        let mu: Vec<f64> = r.stress.iter().map(|(t, p)| t / p).collect();
+        let p: Vec<f64> = r.stress.iter().map(|(_, p)| p / scale).collect();
+        (block_mean(&mu, 1), block_mean(&p, 1))
+    };
+    let ((mu_g, se_mu_g), (p_g, se_p_g)) = stats(grains);
+    println!(
+        "{:<48} mu = tau/P {mu_g:.4} +- {se_mu_g:.4}, P/(rho d^2 gamma_dot^2) {p_g:.4} +- {se_p_g:.4}",
+        grains.label
+    );
+    let mut ok = mu_g.is_finite() && p_g.is_finite();
+    for r in peers.iter().filter(|r| !r.stress.is_empty()) {
+        let ((mu, se_mu), (p, se_p)) = stats(r);
+        let tol_mu = 3.0 * (se_mu * se_mu + se_mu_g * se_mu_g).sqrt();
+        let tol_p = 3.0 * (se_p * se_p + se_p_g * se_p_g).sqrt();
+        let agree = (mu - mu_g).abs() <= tol_mu && (p - p_g).abs() <= tol_p;
+        println!(
+            "{:<48} mu = tau/P {mu:.4} +- {se_mu:.4} ({:+.4} from grains, 3 sigma {tol_mu:.4}), P/(rho d^2 gamma_dot^2) {p:.4} +- {se_p:.4} ({:+.4}, 3 sigma {tol_p:.4}){}",
+            r.label,
+            mu - mu_g,
+            p - p_g,
+            if agree { "" } else { "  DIFFERS" }
+        );
+        ok &= agree;
+    }
+    println!(
+        "stress {}: every peer's window mean mu and P within 3 combined standard errors of grains'",
+        if ok { "agrees" } else { "differs" }
     );
     ok
 }

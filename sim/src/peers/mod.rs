@@ -62,6 +62,9 @@ pub struct PeerResult {
     /// Temperature samples of its thermo output from step 0 on, every
     /// [`PeerScene::sample_every`] steps (its own degrees of freedom, 3N − 3).
     pub t: Vec<f64>,
+    /// Shear stress τ = −P_xy and pressure P = tr P/3 at the same samples (sheared scenes on a
+    /// peer that reports its pressure tensor; empty otherwise).
+    pub stress: Vec<(f64, f64)>,
 }
 
 /// A peer code: its executable, log file, label and input script.
@@ -98,7 +101,14 @@ impl PeerCode {
             &["-in", "in.grains", "-log", self.log],
             ranks,
         )?;
-        let (loop_seconds, breakdown, t) = parse_log(&out)?;
+        let (loop_seconds, breakdown, rows) = parse_log(&out)?;
+        let t = rows.iter().map(|r| r[0]).collect();
+        // LAMMPS' sheared thermo rows: T, then P_xx, P_yy, P_zz, P_xy.
+        let stress = rows
+            .iter()
+            .filter(|r| r.len() >= 5)
+            .map(|r| (-r[4], (r[1] + r[2] + r[3]) / 3.0))
+            .collect();
         Ok(PeerResult {
             label: format!(
                 "{}{}, {ranks} MPI rank(s)",
@@ -108,6 +118,7 @@ impl PeerCode {
             loop_seconds,
             breakdown,
             t,
+            stress,
         })
     }
 }
@@ -201,8 +212,9 @@ pub fn run_peer(
 }
 
 /// The "Loop time of X on P procs for S steps" line and the timing table after it, as LAMMPS
-/// and LIGGGHTS print them; also the thermo temperatures (`c_t` column) in order.
-pub fn parse_log(out: &str) -> anyhow::Result<(f64, String, Vec<f64>)> {
+/// and LIGGGHTS print them; also the thermo rows in order, each without its step column
+/// (the temperature first).
+pub fn parse_log(out: &str) -> anyhow::Result<(f64, String, Vec<Vec<f64>>)> {
     let line = out
         .lines()
         .find(|l| l.starts_with("Loop time of"))
@@ -232,23 +244,23 @@ pub fn parse_log(out: &str) -> anyhow::Result<(f64, String, Vec<f64>)> {
             table.push('\n');
         }
     }
-    // Thermo rows between the last "Step ..." header and the loop line: the second column.
+    // Thermo rows between the last "Step ..." header and the loop line, after the step column.
     let before = &out[..out.find("Loop time of").unwrap_or(out.len())];
     let lines: Vec<&str> = before.lines().collect();
     let header = lines
         .iter()
         .rposition(|l| l.split_whitespace().next() == Some("Step"))
         .map_or(0, |i| i + 1);
-    let t: Vec<f64> = lines[header..]
+    let rows: Vec<Vec<f64>> = lines[header..]
         .iter()
         .filter_map(|l| {
             let w: Vec<f64> = l
                 .split_whitespace()
                 .filter_map(|x| x.parse().ok())
                 .collect();
-            (w.len() >= 2 && l.split_whitespace().count() == w.len()).then(|| w[1])
+            (w.len() >= 2 && l.split_whitespace().count() == w.len()).then(|| w[1..].to_vec())
         })
         .collect();
-    anyhow::ensure!(!t.is_empty(), "no thermo rows in the peer's output");
-    Ok((secs, format!("{line}\n{table}"), t))
+    anyhow::ensure!(!rows.is_empty(), "no thermo rows in the peer's output");
+    Ok((secs, format!("{line}\n{table}"), rows))
 }
