@@ -227,7 +227,7 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
                         streams::CHECKPOINT,
                         b.world.step,
                         b.world.time,
-                        &checkpoint::encode(&checkpoint_of(b, o))?,
+                        &checkpoint::encode(checkpoint_of(b, o))?,
                     )?;
                 }
             }
@@ -241,8 +241,7 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
         bar.inc(1);
     }
     bar.finish_and_clear();
-    let cp = checkpoint_of(b, o);
-    let cp_batch = checkpoint::encode(&cp)?;
+    let cp_batch = checkpoint::encode(checkpoint_of(b, o))?;
     if let Err(e) = out.send(streams::CHECKPOINT, b.world.step, b.world.time, &cp_batch) {
         status = Status::Failed;
         message = format!("final checkpoint not published: {e}");

@@ -110,8 +110,13 @@ fn exercise(bus: &dyn Bus, run: &str) {
         particles: p.clone(),
         fluid: None,
     };
-    out.send("checkpoint", 7, 0.7, &checkpoint::encode(&cp).unwrap())
-        .unwrap();
+    out.send(
+        "checkpoint",
+        7,
+        0.7,
+        &checkpoint::encode(cp.clone()).unwrap(),
+    )
+    .unwrap();
     assert_eq!(
         checkpoint::decode(&next_message(&mut inlet).batch).unwrap(),
         cp
@@ -147,8 +152,13 @@ fn exercise(bus: &dyn Bus, run: &str) {
         fluid: Some(fl),
         ..cp.clone()
     };
-    out.send("checkpoint", 7, 0.7, &checkpoint::encode(&cpf).unwrap())
-        .unwrap();
+    out.send(
+        "checkpoint",
+        7,
+        0.7,
+        &checkpoint::encode(cpf.clone()).unwrap(),
+    )
+    .unwrap();
     let back = checkpoint::decode(&next_message(&mut inlet).batch).unwrap();
     assert_eq!(back, cpf);
     assert_eq!(back.history, cp.history, "contacts survive the fluid rows");

@@ -41,9 +41,11 @@ pub struct Checkpoint {
     pub fluid: Option<FluidState>,
 }
 
-/// Encodes a checkpoint.
-pub fn encode(c: &Checkpoint) -> Result<RecordBatch, SchemaError> {
-    let p = &c.particles;
+/// Encodes a checkpoint, taking it so that its large arrays (the particles' and, with the
+/// unsteady correction, every particle's own disturbance of the fluid) move into the columns
+/// instead of being copied.
+pub fn encode(mut c: Checkpoint) -> Result<RecordBatch, SchemaError> {
+    let p = &mut c.particles;
     let (n, h) = (p.len(), c.history.len());
     let cells = c.fluid.as_ref().map_or(0, |f| f.spectrum[0].len());
     let tail = h + cells;
@@ -63,13 +65,13 @@ pub fn encode(c: &Checkpoint) -> Result<RecordBatch, SchemaError> {
     let mut rows = vec![0u8; n];
     rows.extend(std::iter::repeat_n(1u8, h));
     rows.extend(std::iter::repeat_n(2u8, cells));
-    let mut id = p.id.clone();
+    let mut id = std::mem::take(&mut p.id);
     id.extend(c.history.iter().map(|e| e.id_i));
     id.extend(std::iter::repeat_n(0, cells));
     let mut id_j = vec![0u64; n];
     id_j.extend(c.history.iter().map(|e| e.id_j));
     id_j.extend(std::iter::repeat_n(0, cells));
-    let mut species = p.species.clone();
+    let mut species = std::mem::take(&mut p.species);
     species.extend(std::iter::repeat_n(0, tail));
     let mut touching = vec![0u8; n];
     touching.extend(c.history.iter().map(|e| e.touching as u8));
@@ -95,8 +97,11 @@ pub fn encode(c: &Checkpoint) -> Result<RecordBatch, SchemaError> {
             Field::new("touching", DataType::UInt8, false),
             Arc::new(UInt8Array::from(touching)),
         ),
-        (f64_field("radius"), arr_f64(pad(p.radius.clone()))),
-        (f64_field("mass"), arr_f64(pad(p.mass.clone()))),
+        (
+            f64_field("radius"),
+            arr_f64(pad(std::mem::take(&mut p.radius))),
+        ),
+        (f64_field("mass"), arr_f64(pad(std::mem::take(&mut p.mass)))),
     ];
     vcols("pos", &p.pos, &mut cols);
     vcols("vel", &p.vel, &mut cols);
@@ -111,7 +116,7 @@ pub fn encode(c: &Checkpoint) -> Result<RecordBatch, SchemaError> {
         cols.push((f64_field(&format!("hist_{ax}")), arr_f64(v)));
     }
     let mut m = HashMap::new();
-    if let Some(f) = &c.fluid {
+    if let Some(f) = c.fluid.take() {
         checkpoint_fluid::encode(f, n, h, &mut cols, &mut m);
     }
     m.insert("grains.scene".into(), c.scene.clone());

@@ -23,7 +23,7 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 
 /// Appends the fluid's columns (rows: `n` particles, `h` contacts, then the cells) and metadata.
 pub(crate) fn encode(
-    f: &FluidState,
+    f: FluidState,
     n: usize,
     h: usize,
     cols: &mut Vec<(Field, ArrayRef)>,
@@ -59,7 +59,7 @@ pub(crate) fn encode(
         let list = LargeListArray::new(
             item.clone(),
             OffsetBuffer::from_lengths(lens),
-            Arc::new(Float64Array::from(f.own.clone())),
+            Arc::new(Float64Array::from(f.own)),
             None,
         );
         cols.push((
@@ -185,4 +185,47 @@ pub(crate) fn decode(b: &RecordBatch, rows: &[u8]) -> Result<Option<FluidState>,
         },
         own,
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn own_disturbances_move_into_the_column_without_a_copy() {
+        // Two particles, a 1-cell grid, 9 values of own disturbance per particle.
+        let own: Vec<f64> = (0..18).map(|k| k as f64 / 7.0).collect();
+        let at = own.as_ptr();
+        let f = FluidState {
+            spectrum: [
+                vec![C64::new(0.0, 0.0)],
+                vec![C64::new(0.0, 0.0)],
+                vec![C64::new(0.0, 0.0)],
+            ],
+            phi: Vec::new(),
+            impulse: vec![Vec3::zeros(); 2],
+            drive_impulse: Vec3::zeros(),
+            since: 0,
+            elapsed: 0.0,
+            counters: FluidCounters::default(),
+            own,
+        };
+        let (mut cols, mut m) = (Vec::new(), HashMap::new());
+        encode(f, 2, 0, &mut cols, &mut m);
+        let (_, col) = cols
+            .iter()
+            .find(|(field, _)| field.name() == "fluid_self")
+            .expect("fluid_self column");
+        let list = col.as_any().downcast_ref::<LargeListArray>().unwrap();
+        let values = list
+            .values()
+            .as_any()
+            .downcast_ref::<Float64Array>()
+            .unwrap();
+        assert_eq!(values.len(), 18);
+        assert_eq!(values.value(17), 17.0 / 7.0);
+        // The column holds the very buffer the state held (a checkpoint of hcgsf carries 329 MB
+        // of them).
+        assert_eq!(values.values().as_ptr(), at);
+    }
 }
