@@ -262,7 +262,7 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
     let n = start.particles.len();
     let t0 = temperature(&start);
     println!(
-        "scene {}: {n} spheres, box {:.3} d, phi {:.4}, LSD k_n {} gamma_n {} (eps {:.4}), dt {} (t_c/{:.0}), skin {} d, {} steps{}",
+        "scene {}: {n} spheres, box {:.3} d, phi {:.4}, LSD k_n {} gamma_n {:.4} (eps {:.4}), dt {} (t_c/{:.0}), skin {} d, {} steps{}",
         built.name,
         s.box_l,
         n as f64 * std::f64::consts::PI / 6.0 / s.box_l.powi(3),
