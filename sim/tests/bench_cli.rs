@@ -81,7 +81,11 @@ fn shear_bench_warms_up_and_compares_with_lammps_when_installed() {
         .and_then(|v| v.parse().ok())
         .expect("grains' stress line");
     assert!(mu > 0.0 && mu < 1.5, "mu = {mu}");
-    assert!(out.contains("stress agrees"));
+    assert!(out.contains(if have_lmp {
+        "stress agrees"
+    } else {
+        "stress: grains alone"
+    }));
     if have_lmp {
         assert!(out.contains("ratio: "));
         // LAMMPS' own stress line, compared with grains'.

@@ -484,6 +484,10 @@ fn stress_agrees(grains: &Row, peers: &[Row], rate: f64) -> bool {
         );
         ok &= agree;
     }
+    if peers.iter().all(|r| r.stress.is_empty()) {
+        println!("stress: grains alone, no peer reported its pressure tensor to compare with");
+        return ok;
+    }
     println!(
         "stress {}: every peer's window mean mu and P within 3 combined standard errors of grains'",
         if ok { "agrees" } else { "differs" }
