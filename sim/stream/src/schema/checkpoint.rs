@@ -41,9 +41,9 @@ pub struct Checkpoint {
     pub fluid: Option<FluidState>,
 }
 
-/// Encodes a checkpoint, taking it so that its large arrays (the particles' and, with the
-/// unsteady correction, every particle's own disturbance of the fluid) move into the columns
-/// instead of being copied.
+/// Encodes a checkpoint. It takes the checkpoint so that, with the unsteady correction, every
+/// particle's own disturbance of the fluid (the largest array, 329 MB in hcgsf) moves into its
+/// column without a copy; the particle arrays are reused as the start of theirs.
 pub fn encode(mut c: Checkpoint) -> Result<RecordBatch, SchemaError> {
     let p = &mut c.particles;
     let (n, h) = (p.len(), c.history.len());
