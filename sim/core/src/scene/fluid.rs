@@ -233,6 +233,19 @@ impl Scene {
                 ),
             ));
         }
+        // Checked here, with the other keys, before the grid is built; the drive's time is
+        // set once the fluid step is known.
+        let relax_steps = match spec.drive_relax_steps {
+            None => 20.0,
+            Some(v) if v >= 1.0 && v.is_finite() => v,
+            Some(v) => {
+                return Err(self.err(
+                    S,
+                    Some("drive_relax_steps"),
+                    format!("{v} is out of range; allowed: >= 1"),
+                ))
+            }
+        };
         let publish_every = spec.publish_every.unwrap_or(1);
         if publish_every == 0 {
             return Err(self.err(S, Some("publish_every"), "0 is out of range; allowed: >= 1"));
@@ -364,17 +377,6 @@ impl Scene {
                 ),
             ));
         }
-        let relax_steps = match spec.drive_relax_steps {
-            None => 20.0,
-            Some(v) if v >= 1.0 && v.is_finite() => v,
-            Some(v) => {
-                return Err(self.err(
-                    S,
-                    Some("drive_relax_steps"),
-                    format!("{v} is out of range; allowed: >= 1"),
-                ))
-            }
-        };
         let drive = drive.map(|(axis, w)| SlipDrive {
             axis,
             slip: w,
