@@ -15,7 +15,7 @@
 use super::coupling::{interpolate, solid_fraction, spread, stencil};
 use super::drag::{Closure, DragAt};
 use super::fft::{fft3, Plan, C64};
-use super::spectral::SpectralFluid;
+use super::spectral::{dealias_keeps, signed_index, SpectralFluid};
 use crate::Vec3;
 
 /// Particles of the coupled box.
@@ -67,14 +67,7 @@ impl SelfMobility {
     pub fn new(n: usize, l: f64, rho_f: f64, nu: f64) -> Self {
         let h = l / n as f64;
         let plan = Plan::new(n);
-        let k = |j: usize| {
-            let m = if j <= n / 2 {
-                j as f64
-            } else {
-                j as f64 - n as f64
-            };
-            2.0 * std::f64::consts::PI * m / l
-        };
+        let k = |j: usize| 2.0 * std::f64::consts::PI * f64::from(signed_index(j, n)) / l;
         let mu = rho_f * nu;
         let mut g = [[[0.0; 3]; 3]; 27];
         for force in 0..3 {
@@ -86,10 +79,7 @@ impl SelfMobility {
                 let idx = [i % n, (i / n) % n, i / (n * n)];
                 let kv = [k(idx[0]), k(idx[1]), k(idx[2])];
                 let k2 = kv[0] * kv[0] + kv[1] * kv[1] + kv[2] * kv[2];
-                let dropped = idx.iter().any(|&j| {
-                    let m = if j <= n / 2 { j } else { n - j };
-                    m as f64 > n as f64 / 3.0 || j == n / 2
-                });
+                let dropped = idx.iter().any(|&j| !dealias_keeps(j, n));
                 if k2 == 0.0 || dropped {
                     continue;
                 }

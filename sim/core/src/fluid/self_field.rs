@@ -97,10 +97,7 @@ impl SelfField {
                 k,
                 k2: k[0] * k[0] + k[1] * k[1] + k[2] * k[2],
                 gain: fluid.gain_at(i),
-                screen: {
-                    let g = fluid.gain_at(i);
-                    g * g * fluid.kernel_transfer(i)
-                },
+                screen: fluid.read_back(i),
             });
         }
         Self {

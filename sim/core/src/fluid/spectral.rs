@@ -23,14 +23,26 @@ pub struct SpectralFluid {
     gain: Option<Vec<f64>>,
 }
 
+/// Integer wavenumber of index j on an n-point axis, in (−n/2, n/2].
+pub(crate) fn signed_index(j: usize, n: usize) -> i32 {
+    if j <= n / 2 {
+        j as i32
+    } else {
+        j as i32 - n as i32
+    }
+}
+
+/// Whether the 2/3 rule keeps index j on an n-point axis: |m| ≤ n/3 and not the Nyquist mode.
+pub(crate) fn dealias_keeps(j: usize, n: usize) -> bool {
+    f64::from(signed_index(j, n).abs()) <= n as f64 / 3.0 && j != n / 2
+}
+
 /// Wavenumber of index j on an n-point axis of length l (Nyquist mode set to 0).
 fn wavenumber(j: usize, n: usize, l: f64) -> f64 {
-    let m = if j < n / 2 {
-        j as f64
-    } else if j == n / 2 {
+    let m = if j == n / 2 {
         0.0
     } else {
-        j as f64 - n as f64
+        f64::from(signed_index(j, n))
     };
     2.0 * std::f64::consts::PI * m / l
 }
@@ -44,18 +56,12 @@ impl SpectralFluid {
         let mut k = [vec![0.0; cells], vec![0.0; cells], vec![0.0; cells]];
         let mut k2 = vec![0.0; cells];
         let mut keep = vec![true; cells];
-        let cut = n as f64 / 3.0;
         for i in 0..cells {
             let idx = [i % n, (i / n) % n, i / (n * n)];
             for a in 0..3 {
                 k[a][i] = wavenumber(idx[a], n, l);
-                let m = if idx[a] <= n / 2 {
-                    idx[a] as f64
-                } else {
-                    n as f64 - idx[a] as f64
-                };
                 // 2/3 rule: drop |m| > n/3 on any axis (and the Nyquist mode).
-                if m > cut || idx[a] == n / 2 {
+                if !dealias_keeps(idx[a], n) {
                     keep[i] = false;
                 }
             }
@@ -165,14 +171,7 @@ impl SpectralFluid {
     /// (−n/2, n/2].
     pub fn mode(&self, i: usize) -> [i32; 3] {
         let n = self.n;
-        let signed = |j: usize| {
-            if j <= n / 2 {
-                j as i32
-            } else {
-                j as i32 - n as i32
-            }
-        };
-        [signed(i % n), signed((i / n) % n), signed(i / (n * n))]
+        [i % n, (i / n) % n, i / (n * n)].map(|j| signed_index(j, n))
     }
 
     /// The position average of |S(k)|² for the trilinear spread-and-read kernel at the mode of
@@ -194,12 +193,16 @@ impl SpectralFluid {
         let cells = self.keep.len();
         (0..cells)
             .filter(|&i| self.keep[i] && self.k2[i] > 0.0)
-            .map(|i| {
-                let g = self.gain_at(i);
-                g * g * self.kernel_transfer(i)
-            })
+            .map(|i| self.read_back(i))
             .sum::<f64>()
             / cells as f64
+    }
+
+    /// G² ⟨|S(k)|²⟩ at the mode of flat index `i`: how much of a particle's filtered reaction on
+    /// that mode its own filtered read sees, position-averaged.
+    pub fn read_back(&self, i: usize) -> f64 {
+        let g = self.gain_at(i);
+        g * g * self.kernel_transfer(i)
     }
 
     /// The coupling filter's gain at the mode of flat index `i` (1 without a filter).
