@@ -16,7 +16,9 @@ pub struct VerletList {
     pub skin: f64,
     /// Interaction reach beyond contact [m].
     pub reach: f64,
-    /// First particle of each pair (ascending).
+    /// First particle of each pair (ascending). The row starts hold it too, but the pair loop
+    /// reads it per pair: walking the row starts instead was no faster in the dense-shear bench
+    /// and in some runs a few per cent slower.
     pub pi: Vec<u32>,
     /// Second particle of each pair (ascending within a row), always > `pi`.
     pub pj: Vec<u32>,
@@ -72,6 +74,11 @@ impl VerletList {
     /// True when no pair is listed.
     pub fn is_empty(&self) -> bool {
         self.pi.is_empty()
+    }
+
+    /// Every listed pair (i, j) in list order: ascending i, then ascending j.
+    pub fn pairs(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        self.pi.iter().copied().zip(self.pj.iter().copied())
     }
 
     /// Heap memory held by the list [bytes].

@@ -101,12 +101,10 @@ pub struct PairForce {
 /// (ascending i, then j).
 pub fn pair_forces(list: &VerletList, diag: &[PairDiag]) -> Vec<PairForce> {
     let zero = Vec3::zeros();
-    list.pi
-        .iter()
-        .zip(&list.pj)
+    list.pairs()
         .zip(diag)
         .filter(|(_, d)| d.f_normal != zero || d.f_tangential != zero || d.f_cohesion != zero)
-        .map(|((&i, &j), d)| PairForce {
+        .map(|((i, j), d)| PairForce {
             i,
             j,
             normal: d.f_normal,

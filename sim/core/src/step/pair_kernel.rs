@@ -146,7 +146,14 @@ pub struct Pair<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> {
     /// Tangential law (`()` when absent).
     pub tangential: T,
     list: VerletList,
-    hist: Vec<T::History>,
+    /// Tangential history of the touching pairs only, per chunk and in pair order: pair q has
+    /// an entry exactly when `touching[q]`, since a pair apart has none (it starts from zero
+    /// at its next contact). In dense shear a fifth of the listed pairs touch, so this holds
+    /// 24 bytes per contact instead of per listed pair.
+    hist: Vec<Vec<T::History>>,
+    /// The next evaluation's history per chunk (swapped with `hist`, capacity kept).
+    hist_next: Vec<Vec<T::History>>,
+    /// In contact at the last evaluation, per listed pair.
     touching: Vec<bool>,
     /// Scratch for this step's contact flags (swapped with `touching`, never reallocated).
     now: Vec<bool>,
@@ -206,7 +213,10 @@ impl ChunkStats {
 struct Span<'a, H, Tq> {
     force: &'a mut [Vec3],
     torque: &'a mut [Vec3],
-    hist: &'a mut [H],
+    /// Per chunk, the history of its pairs touching at the last evaluation.
+    hist: &'a [Vec<H>],
+    /// Per chunk, the history of its pairs touching now (filled by the evaluation).
+    next: &'a mut [Vec<H>],
     now: &'a mut [bool],
     diag: &'a mut [PairDiag],
     kinds: &'a mut [[Vec3; 3]],
@@ -223,7 +233,8 @@ impl<'a, H, Tq> Span<'a, H, Tq> {
         }
         let (fa, fb) = self.force.split_at_mut(particles);
         let (ta, tb) = self.torque.split_at_mut(particles);
-        let (ha, hb) = self.hist.split_at_mut(pairs);
+        let (ha, hb) = self.hist.split_at(chunks);
+        let (xa, xb) = self.next.split_at_mut(chunks);
         let (na, nb) = self.now.split_at_mut(pairs);
         let (da, db) = cut(self.diag, pairs);
         let (ka, kb) = cut(self.kinds, pairs);
@@ -233,6 +244,7 @@ impl<'a, H, Tq> Span<'a, H, Tq> {
                 force: fa,
                 torque: ta,
                 hist: ha,
+                next: xa,
                 now: na,
                 diag: da,
                 kinds: ka,
@@ -242,6 +254,7 @@ impl<'a, H, Tq> Span<'a, H, Tq> {
                 force: fb,
                 torque: tb,
                 hist: hb,
+                next: xb,
                 now: nb,
                 diag: db,
                 kinds: kb,
@@ -263,8 +276,14 @@ impl Step<'_> {
     /// First particle of chunk `c` (`N` for `c` = chunks).
     #[inline]
     fn bound(&self, c: usize) -> usize {
-        c * self.p.len() / self.chunks
+        chunk_bound(self.p.len(), self.chunks, c)
     }
+}
+
+/// First particle of chunk `c` of `chunks` over `n` particles (`n` for `c` = chunks).
+#[inline]
+fn chunk_bound(n: usize, chunks: usize, c: usize) -> usize {
+    c * n / chunks
 }
 
 /// Chunks of the pair sum for `n` particles.
@@ -335,6 +354,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             tangential,
             list: VerletList::new(reach, skin),
             hist: Vec::new(),
+            hist_next: Vec::new(),
             touching: Vec::new(),
             now: Vec::new(),
             spills: Vec::new(),
@@ -346,23 +366,62 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     }
 
     fn rebuild(&mut self, p: &Particles, domain: &PeriodicBox) {
+        let old_h: Vec<T::History> = self.histories().collect();
         let map = self.list.build(&p.pos, &p.radius, domain);
-        let old_h = std::mem::take(&mut self.hist);
         let old_t = std::mem::take(&mut self.touching);
-        self.hist = map
-            .iter()
-            .map(|&o| {
-                if o == NO_PAIR {
-                    T::History::default()
-                } else {
-                    old_h[o as usize]
-                }
-            })
-            .collect();
         self.touching = map
             .iter()
             .map(|&o| o != NO_PAIR && old_t[o as usize])
             .collect();
+        let by_pair: Vec<T::History> = map
+            .iter()
+            .map(|&o| match old_h.get(o as usize) {
+                Some(h) if o != NO_PAIR => *h,
+                _ => T::History::default(),
+            })
+            .collect();
+        self.store_history(p.len(), &by_pair);
+    }
+
+    /// The history of every listed pair in list order (zero for a pair apart).
+    fn histories(&self) -> impl Iterator<Item = T::History> + '_ {
+        let mut kept = self.hist.iter().flatten();
+        self.touching.iter().map(move |&t| {
+            if t {
+                kept.next().copied().unwrap_or_default()
+            } else {
+                T::History::default()
+            }
+        })
+    }
+
+    /// Keeps the history `by_pair` (indexed like the list) of the touching pairs, chunk by
+    /// chunk for `n` particles. The buffers are sized to the contacts and an eighth more, so
+    /// that contacts beginning until the next rebuild rarely reallocate.
+    fn store_history(&mut self, n: usize, by_pair: &[T::History]) {
+        let chunks = chunk_count(n);
+        self.hist.resize_with(chunks, Vec::new);
+        self.hist_next.resize_with(chunks, Vec::new);
+        if !T::ACTIVE {
+            return;
+        }
+        for c in 0..chunks {
+            let row = &self.list.row;
+            let (qa, qb) = (
+                row[chunk_bound(n, chunks, c)] as usize,
+                row[chunk_bound(n, chunks, c + 1)] as usize,
+            );
+            let kept = &mut self.hist[c];
+            kept.clear();
+            kept.extend((qa..qb).filter(|&q| self.touching[q]).map(|q| by_pair[q]));
+            let room = kept.len() + kept.len() / 8 + 16;
+            kept.shrink_to(room);
+            kept.reserve_exact(room - kept.len());
+            let next = &mut self.hist_next[c];
+            next.clear();
+            next.shrink_to(room);
+            next.reserve_exact(room);
+        }
     }
 
     #[inline(always)]
@@ -410,7 +469,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         domain: &PeriodicBox,
         i: usize,
         j: usize,
-        h: &mut T::History,
+        prev: Option<&T::History>,
+        next: &mut Vec<T::History>,
         dt: f64,
     ) -> PairResult<T::Torque> {
         // Listed pairs beyond the interaction range (most of them in a dilute gas, half in a
@@ -420,9 +480,6 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         let (sep, jump) = domain.min_image_jump(p.pos[i] - p.pos[j]);
         let lim = (p.radius[i] + p.radius[j] + self.list.reach) * (1.0 + 1e-9);
         if sep.norm_squared() > lim * lim {
-            if T::ACTIVE {
-                *h = T::History::default();
-            }
             return PairResult::apart(sep, jump);
         }
         let g = self.geom_at(p, i, j, sep, jump);
@@ -445,7 +502,11 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 r.f_cohesion = -g.n * f_coh;
             }
             if T::ACTIVE {
-                let ft = self.tangential.force(&g, &nf, f_coh, h, dt);
+                // A contact continues its history or starts one from zero; only touching
+                // pairs keep one (in pair order).
+                let mut h = prev.copied().unwrap_or_default();
+                let ft = self.tangential.force(&g, &nf, f_coh, &mut h, dt);
+                next.push(h);
                 // Torque of a force at the contact point, −lever n from each centre.
                 let c = g.n.cross(&ft);
                 r.f_friction = ft;
@@ -453,9 +514,6 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 r.torque = T::Torque::new(c, 0.5 * g.delta);
             }
         } else {
-            if T::ACTIVE {
-                *h = T::History::default();
-            }
             if C::ACTIVE && g.gap < self.list.reach {
                 r.acts = true;
                 r.f_cohesion = -g.n * self.cohesion.force(&g);
@@ -506,11 +564,18 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         }
         let spill = &mut s.spills[0];
         spill.clear();
+        let (kept, next) = (&s.hist[0], &mut s.next[0]);
+        next.clear();
+        let mut at = 0;
         let mut seen = ChunkStats::NONE;
         for q in qa..qb {
             let k = q - qa;
             let (i, j) = (l.pi[q] as usize, l.pj[q] as usize);
-            let r = self.pair(p, st.domain, i, j, &mut s.hist[k], st.dt);
+            // Only a pair touching at the last evaluation has a history (in pair order).
+            let was = self.touching[q];
+            let prev = kept.get(at).filter(|_| T::ACTIVE && was);
+            at += was as usize;
+            let r = self.pair(p, st.domain, i, j, prev, next, st.dt);
             if !s.diag.is_empty() {
                 s.diag[k] = r.diag();
             }
@@ -631,7 +696,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         let chunks = chunk_count(n);
         self.spills.resize_with(chunks, Vec::new);
         self.now.resize(pairs, false);
-        let mut hist = std::mem::take(&mut self.hist);
+        let hist = std::mem::take(&mut self.hist);
+        let mut next = std::mem::take(&mut self.hist_next);
         let mut kinds = std::mem::take(&mut self.kinds);
         let mut now = std::mem::take(&mut self.now);
         let mut diag = std::mem::take(&mut self.diag);
@@ -648,7 +714,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
             let span = Span {
                 force: &mut out.force[..n],
                 torque: &mut out.torque[..n],
-                hist: &mut hist,
+                hist: &hist,
+                next: &mut next,
                 now: &mut now,
                 diag: &mut diag,
                 kinds: &mut kinds,
@@ -656,7 +723,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
             };
             self.run_chunks(&st, 0, chunks, span, pairs >= self.serial_below)
         };
-        self.hist = hist;
+        self.hist = next;
+        self.hist_next = hist;
         self.kinds = kinds;
         self.diag = diag;
         self.spills = spills;
@@ -678,9 +746,10 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
             stats.worst_pair = (self.list.pi[seen.worst.1], self.list.pj[seen.worst.1]);
         }
         if let Some(ev) = events {
-            for (q, (&was, &is)) in self.touching.iter().zip(&now).enumerate() {
+            let flags = self.touching.iter().zip(&now);
+            for ((i, j), (&was, &is)) in self.list.pairs().zip(flags) {
                 if was != is {
-                    let (i, j) = (self.list.pi[q] as usize, self.list.pj[q] as usize);
+                    let (i, j) = (i as usize, j as usize);
                     let (r, jump) = domain.min_image_jump(p.pos[i] - p.pos[j]);
                     let v_n = r.normalize().dot(&(p.vel[i] - p.vel[j] - Vec3::x() * jump));
                     ev.push(ContactEvent {
@@ -702,16 +771,11 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
 
     fn energy(&self, p: &Particles, domain: &PeriodicBox) -> PairEnergy {
         let mut e = PairEnergy::default();
-        for q in 0..self.list.len() {
-            let g = self.geom(
-                p,
-                domain,
-                self.list.pi[q] as usize,
-                self.list.pj[q] as usize,
-            );
+        for ((i, j), h) in self.list.pairs().zip(self.histories()) {
+            let g = self.geom(p, domain, i as usize, j as usize);
             if g.delta > 0.0 {
                 e.elastic += self.normal.energy(&g);
-                e.tangential += self.tangential.energy(&g, &self.hist[q]);
+                e.tangential += self.tangential.energy(&g, &h);
             }
             if C::ACTIVE && g.gap < self.list.reach {
                 e.cohesive += self.cohesion.energy(&g);
@@ -734,7 +798,12 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
     fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
         self.list.heap_bytes()
-            + self.hist.capacity() * size_of::<T::History>()
+            + self
+                .hist
+                .iter()
+                .chain(&self.hist_next)
+                .map(|v| v.capacity() * size_of::<T::History>())
+                .sum::<usize>()
             + (self.touching.capacity() + self.now.capacity()) * size_of::<bool>()
             + self
                 .spills
@@ -754,13 +823,16 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
     }
 
     fn history(&self, p: &Particles) -> Vec<PairHistory> {
-        (0..self.list.len())
-            .filter(|&q| self.touching[q])
-            .map(|q| PairHistory {
-                id_i: p.id[self.list.pi[q] as usize],
-                id_j: p.id[self.list.pj[q] as usize],
+        self.list
+            .pairs()
+            .zip(self.histories())
+            .zip(&self.touching)
+            .filter(|(_, &t)| t)
+            .map(|(((i, j), h), _)| PairHistory {
+                id_i: p.id[i as usize],
+                id_j: p.id[j as usize],
                 touching: true,
-                history: T::history_to_array(&self.hist[q]),
+                history: T::history_to_array(&h),
             })
             .collect()
     }
@@ -784,6 +856,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
                 .enumerate()
                 .map(|(k, &id)| (id, k as u32))
                 .collect();
+        let mut by_pair = vec![T::History::default(); self.list.len()];
         for e in h {
             let (Some(&a), Some(&b)) = (index.get(&e.id_i), index.get(&e.id_j)) else {
                 continue;
@@ -795,9 +868,10 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
             );
             if let Ok(k) = self.list.pj[s..t].binary_search(&j) {
                 self.touching[s + k] = e.touching;
-                self.hist[s + k] = T::history_from_array(e.history);
+                by_pair[s + k] = T::history_from_array(e.history);
             }
         }
+        self.store_history(p.len(), &by_pair);
     }
 }
 
@@ -865,8 +939,8 @@ mod tests {
         let spilled = k.spills[0].len();
         assert!(spilled > 50, "{spilled} pairs across the chunks");
         let (mut fr, mut tr) = (vec![Vec3::zeros(); p.len()], vec![Vec3::zeros(); p.len()]);
-        for (q, d) in k.diagnostics().iter().enumerate() {
-            let (i, j) = (k.list.pi[q] as usize, k.list.pj[q] as usize);
+        for ((i, j), d) in k.list.pairs().zip(k.diagnostics()) {
+            let (i, j) = (i as usize, j as usize);
             let fq = d.f_normal + d.f_tangential + d.f_cohesion;
             fr[i] += fq;
             fr[j] -= fq;
@@ -884,6 +958,48 @@ mod tests {
             assert!((f.torque[q] - tr[q]).norm() < 1e-12 * scale, "torque {q}");
             assert!(f.torque[q].norm() > 0.0);
         }
+    }
+
+    #[test]
+    fn the_contact_history_survives_rebuilds_and_checkpoints_bit_for_bit() {
+        // The tangential history is kept for touching pairs only; it must come through list
+        // rebuilds and checkpoint restores unchanged. A kernel rebuilt at every step and one
+        // restored from its own checkpoint every fifth step must give the forces of a kernel
+        // left alone, while contacts begin and end.
+        let (mut p, domain) = overlapping(8);
+        let (mut a, mut b, mut c) = (frictional(), frictional(), frictional());
+        let mut f = [0, 1, 2].map(|_| Forces::new(p.len(), false));
+        let (mut began, mut ended, mut sparse) = (0, 0, false);
+        for step in 0..40 {
+            if step > 0 {
+                b.rebuild(&p, &domain);
+            }
+            if step % 5 == 4 {
+                let h = c.history(&p);
+                c.restore_history(&p, &domain, &h);
+            }
+            let sa = a.compute(&p, &domain, 1e-4, &mut f[0], None);
+            let sb = b.compute(&p, &domain, 1e-4, &mut f[1], None);
+            let sc = c.compute(&p, &domain, 1e-4, &mut f[2], None);
+            assert_eq!(sa.contacts, sb.contacts, "step {step}");
+            assert_eq!(sa.contacts, sc.contacts, "step {step}");
+            for other in &f[1..] {
+                assert_eq!(f[0].force, other.force, "step {step}");
+                assert_eq!(f[0].torque, other.torque, "step {step}");
+            }
+            let kept: usize = a.hist.iter().map(Vec::len).sum();
+            assert_eq!(kept, sa.contacts, "step {step}: one history per contact");
+            sparse |= kept < a.list.len();
+            (began, ended) = (began + sa.began, ended + sa.ended);
+            for k in 0..p.len() {
+                let v = p.vel[k];
+                p.pos[k] += v * 0.02;
+                domain.wrap(&mut p.pos[k]);
+            }
+        }
+        assert!(a.list.builds > 3, "{} builds", a.list.builds);
+        assert!(began > 100 && ended > 100, "{began} began, {ended} ended");
+        assert!(sparse, "some listed pairs apart");
     }
 
     #[test]
