@@ -178,13 +178,24 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
     // A lossless subscriber (the recorder) that goes away ends the run: it must not run on
     // unrecorded.
     let mut lossless = out.lossless_subscribers(streams::PARTICLES);
-    for k in 1..=o.steps {
+    // The steps up to the next frame, checkpoint or end run in one call: nothing reads the
+    // state between them (the stepper then carries each second half-kick into the next step).
+    // At most 256 at a time, so that an interrupt and the progress bar are seen promptly.
+    let due = |k: u64, every: u64| k.checked_div(every).map_or(u64::MAX, |m| (m + 1) * every);
+    let mut k = 0;
+    while k < o.steps {
         if o.stop.load(Ordering::Relaxed) {
             status = Status::Interrupted;
             message = format!("interrupted at step {}", b.world.step);
             break;
         }
-        match b.stepper.step(&mut b.world, &mut sink) {
+        let until = due(k, o.every)
+            .min(due(k, o.checkpoint_every))
+            .min(k + 256)
+            .min(o.steps);
+        let n = until - k;
+        k = until;
+        match b.stepper.steps(&mut b.world, n, &mut sink) {
             Ok(r) => {
                 if k % o.every == 0 || k == o.steps {
                     let (w, step, time) = (&b.world, b.world.step, b.world.time);
@@ -238,7 +249,7 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
                 break;
             }
         }
-        bar.inc(1);
+        bar.inc(n);
     }
     bar.finish_and_clear();
     let cp_batch = checkpoint::encode(checkpoint_of(b, o))?;

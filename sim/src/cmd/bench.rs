@@ -294,9 +294,14 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
         let secs = pool.install(|| -> anyhow::Result<f64> {
             b.stepper.ensure_primed(&b.world);
             let w = Instant::now();
-            for k in 1..=s.steps {
-                b.stepper.step(&mut b.world, &mut ())?;
-                if k % s.sample_every == 0 {
+            // Between two samples nothing reads the state: the steps run in one call, which
+            // carries each second half-kick into the next step's kick and drift.
+            let mut done = 0;
+            while done < s.steps {
+                let k = (s.sample_every - done % s.sample_every).min(s.steps - done);
+                b.stepper.steps(&mut b.world, k, &mut ())?;
+                done += k;
+                if done % s.sample_every == 0 {
                     t.push(temperature(&b.world));
                 }
             }
@@ -306,14 +311,15 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
         let share =
             |d: std::time::Duration| 100.0 * d.as_secs_f64() / tm.total().as_secs_f64().max(1e-12);
         println!(
-            "grains, {threads} thread(s): {:.3} s, {:.3e} particle-steps/s; kick+drift {:.1}% forces {:.1}% kick2 {:.1}% guard {:.1}%, {} list rebuilds",
+            "grains, {threads} thread(s): {:.3} s, {:.3e} particle-steps/s; kick+drift {:.1}% forces {:.1}% kick2 {:.1}% guard {:.1}%, {} list rebuilds, {} second half-kicks carried",
             secs,
             n as f64 * s.steps as f64 / secs,
             share(tm.kick_drift),
             share(tm.forces),
             share(tm.kick2),
             share(tm.guard),
-            tm.rebuilds
+            tm.rebuilds,
+            tm.carried
         );
         if threads == a.threads_list[0] {
             let (pb, sb) = (b.world.particles.heap_bytes(), b.stepper.heap_bytes());

@@ -121,6 +121,12 @@ impl EnergyWatch {
 }
 
 impl GuardConfig {
+    /// Whether the check after step `step` scans the positions and velocities for non-finite
+    /// values.
+    pub(super) fn scans_at(&self, step: u64) -> bool {
+        self.finite_every > 0 && step.is_multiple_of(self.finite_every)
+    }
+
     pub(super) fn check(&self, w: &World, pairs: &PairStats) -> Result<(), Instability> {
         if pairs.max_overlap > self.max_overlap {
             let p = &w.particles;
@@ -134,7 +140,7 @@ impl GuardConfig {
                 },
             });
         }
-        if self.finite_every > 0 && w.step.is_multiple_of(self.finite_every) {
+        if self.scans_at(w.step) {
             let p = &w.particles;
             let bad: Vec<u64> = (0..p.len())
                 .filter(|&k| {

@@ -25,7 +25,7 @@ pub(super) fn half_kick(p: &mut Particles, f: &Forces, dt: f64, torques: bool) {
 }
 
 /// ω += τ/I h.
-fn kick_omega(p: &mut Particles, f: &Forces, h: f64) {
+pub(super) fn kick_omega(p: &mut Particles, f: &Forces, h: f64) {
     let m = min_len(p.len());
     p.omega
         .par_iter_mut()
@@ -41,6 +41,9 @@ fn kick_omega(p: &mut Particles, f: &Forces, h: f64) {
 /// torques), then x += v Δt wrapped into the box, in one pass over the particles. In a sheared
 /// box a particle crossing the sliding boundary also has its v_x shifted by the streaming jump.
 ///
+/// With `owed` the previous step's second half-kick of v comes first in the same pass, the same
+/// operation as [`half_kick`]'s (v + F/m Δt/2, then + F/m Δt/2 again for this step).
+///
 /// Returns the kinetic energy those jumps added [J] when `count` asks for it (summed in index
 /// order, so sequential; 0 otherwise) and the largest |v| Δt of the pass [m], the bound on this
 /// step's displacement that spares the neighbour list its scan (a maximum, so the same for any
@@ -52,14 +55,18 @@ pub(super) fn kick_drift(
     dt: f64,
     torques: bool,
     count: bool,
+    owed: bool,
 ) -> Drift {
     if torques {
         kick_omega(p, f, 0.5 * dt);
     }
-    let (fastest, gained) = match (domain.is_sheared(), count) {
-        (true, true) => kick_drift_chunks::<true, true>(p, f, domain, dt),
-        (true, false) => kick_drift_chunks::<true, false>(p, f, domain, dt),
-        (false, _) => kick_drift_chunks::<false, false>(p, f, domain, dt),
+    let (fastest, gained) = match (domain.is_sheared(), count, owed) {
+        (true, true, false) => kick_drift_chunks::<true, true, false>(p, f, domain, dt),
+        (true, true, true) => kick_drift_chunks::<true, true, true>(p, f, domain, dt),
+        (true, false, false) => kick_drift_chunks::<true, false, false>(p, f, domain, dt),
+        (true, false, true) => kick_drift_chunks::<true, false, true>(p, f, domain, dt),
+        (false, _, false) => kick_drift_chunks::<false, false, false>(p, f, domain, dt),
+        (false, _, true) => kick_drift_chunks::<false, false, true>(p, f, domain, dt),
     };
     Drift {
         gained,
@@ -69,9 +76,9 @@ pub(super) fn kick_drift(
 
 /// The fused kick and drift, one loop per kind of box (`SHEARED`: the sliding boundary shifts
 /// v_x of a crossing particle) and per use of the jumps (`COUNT`: their kinetic energy is
-/// summed, in index order on the calling thread). Returns the largest |v|² of the pass and the
-/// energy the jumps added (0 unless counted).
-fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool>(
+/// summed, in index order on the calling thread) and per owed half-kick (`OWED`). Returns the
+/// largest |v|² of the pass and the energy the jumps added (0 unless counted).
+fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: bool>(
     p: &mut Particles,
     f: &Forces,
     domain: &PeriodicBox,
@@ -94,7 +101,11 @@ fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool>(
             let (mut fastest, mut gained) = (0.0f64, 0.0);
             let n = xs.len().min(vs.len()).min(fs.len()).min(ims.len());
             for k in 0..n.min(ms.len()) {
-                let mut v = vs[k] + fs[k] * (ims[k] * h);
+                let mut v = vs[k];
+                if OWED {
+                    v += fs[k] * (ims[k] * h);
+                }
+                v += fs[k] * (ims[k] * h);
                 let s = v.norm_squared();
                 if s > fastest {
                     fastest = s;

@@ -86,6 +86,8 @@ pub struct Stepper {
     counters: Option<EnergyCounters>,
     fluid: Option<Box<FluidEffect>>,
     awake: crate::par::KeepAwake,
+    /// The last step's second half-kick of v is still owed (inside [`Stepper::steps`] only).
+    owed: bool,
 }
 
 impl Stepper {
@@ -111,6 +113,7 @@ impl Stepper {
             counters: None,
             fluid: None,
             awake: Default::default(),
+            owed: false,
         }
     }
 
@@ -251,6 +254,55 @@ impl Stepper {
         world: &mut World,
         sink: &mut impl StepSink,
     ) -> Result<StepReport, Instability> {
+        self.advance(world, sink, false)
+    }
+
+    /// `k` velocity-Verlet steps (the last one's report), the same bit for bit as `k` calls
+    /// of [`Stepper::step`]. Nothing outside reads the state between them, so at the steps
+    /// where nothing inside does either (the half-step dashpot, no energy counters, no fluid,
+    /// no guard scan or energy check at that step), the second half-kick of v is carried into
+    /// the next step's fused kick and drift, v + F/m Δt/2 + F/m Δt/2 in the same two roundings:
+    /// one pass over the particles less per step. An unstable step settles the owed kick before
+    /// it reports.
+    pub fn steps(
+        &mut self,
+        world: &mut World,
+        k: u64,
+        sink: &mut impl StepSink,
+    ) -> Result<StepReport, Instability> {
+        let mut last = StepReport::default();
+        for s in 0..k {
+            let defer = s + 1 < k && self.may_defer_kick(world);
+            last = self.advance(world, sink, defer)?;
+        }
+        Ok(last)
+    }
+
+    /// Whether the step about to be taken may leave its second half-kick of v owed: nothing
+    /// at its end reads the full-step velocities.
+    fn may_defer_kick(&self, world: &World) -> bool {
+        let end = world.step + 1;
+        self.dashpot == DashpotVelocity::HalfStep
+            && self.counters.is_none()
+            && self.fluid.is_none()
+            && !self.guard.scans_at(end)
+            && !self.energy_check_at(world, end)
+    }
+
+    /// Adds the owed second half-kick of v, if any.
+    fn settle(&mut self, world: &mut World) {
+        if std::mem::take(&mut self.owed) {
+            integrate::half_kick(&mut world.particles, &self.forces, self.dt, false);
+        }
+    }
+
+    /// One step; with `defer` its second half-kick of v is left owed to the next one.
+    fn advance(
+        &mut self,
+        world: &mut World,
+        sink: &mut impl StepSink,
+        defer: bool,
+    ) -> Result<StepReport, Instability> {
         self.ensure_primed(world);
         self.awake.starts();
         let dt = self.dt;
@@ -265,6 +317,7 @@ impl Stepper {
             dt,
             torques,
             self.counters.is_some(),
+            std::mem::take(&mut self.owed),
         );
         let crossing = drift.gained;
         self.kernel.drifted(drift.max_step);
@@ -296,6 +349,12 @@ impl Stepper {
         let t3 = Instant::now();
         if predict {
             integrate::correct_kick(&mut world.particles, &self.forces, &self.old, dt, torques);
+        } else if defer {
+            if torques {
+                integrate::kick_omega(&mut world.particles, &self.forces, 0.5 * dt);
+            }
+            self.owed = true;
+            self.timers.carried += 1;
         } else {
             integrate::half_kick(&mut world.particles, &self.forces, dt, torques);
         }
@@ -312,6 +371,9 @@ impl Stepper {
             .guard
             .check(world, &pairs)
             .and_then(|()| self.check_energy(world));
+        if verdict.is_err() {
+            self.settle(world);
+        }
         for e in &self.events {
             sink.contact(world.step, e);
         }
@@ -324,18 +386,22 @@ impl Stepper {
         verdict.map(|()| StepReport { pairs })
     }
 
+    /// Whether the energy-growth guard looks at the state after step `step`. Gravity, shear
+    /// and a fluid do work on the particles: it watches unforced scenes only.
+    fn energy_check_at(&self, world: &World, step: u64) -> bool {
+        self.guard.energy_growth.is_some()
+            && self.body.is_none()
+            && self.fluid.is_none()
+            && !world.domain.is_sheared()
+            && step.is_multiple_of(self.guard.energy_every.max(1))
+    }
+
     /// The energy-growth guard (ch2 §6: instability is detected, not integrated).
     fn check_energy(&mut self, world: &World) -> Result<(), Instability> {
         let Some(bound) = self.guard.energy_growth else {
             return Ok(());
         };
-        // Gravity, shear and a fluid do work on the particles: the guard watches unforced
-        // scenes only.
-        if self.body.is_some()
-            || self.fluid.is_some()
-            || world.domain.is_sheared()
-            || !world.step.is_multiple_of(self.guard.energy_every.max(1))
-        {
+        if !self.energy_check_at(world, world.step) {
             return Ok(());
         }
         let p = &world.particles;

@@ -465,14 +465,13 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     #[inline(always)]
     fn pair(
         &self,
-        p: &Particles,
-        domain: &PeriodicBox,
+        st: &Step,
         i: usize,
         j: usize,
         prev: Option<&T::History>,
         next: &mut Vec<T::History>,
-        dt: f64,
     ) -> PairResult<T::Torque> {
+        let (p, domain, dt) = (st.p, st.domain, st.dt);
         // Listed pairs beyond the interaction range (most of them in a dilute gas, half in a
         // dense one) exert nothing: decided on the squared distance, without the sqrt and the
         // divisions of the geometry. The margin leaves every pair within rounding of the range
@@ -575,7 +574,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             let was = self.touching[q];
             let prev = kept.get(at).filter(|_| T::ACTIVE && was);
             at += was as usize;
-            let r = self.pair(p, st.domain, i, j, prev, next, st.dt);
+            let r = self.pair(st, i, j, prev, next);
             if !s.diag.is_empty() {
                 s.diag[k] = r.diag();
             }

@@ -17,6 +17,9 @@ pub struct StageTimers {
     pub steps: u64,
     /// Neighbour-list rebuilds.
     pub rebuilds: u64,
+    /// Second half-kicks of v carried into the next step's kick and drift
+    /// ([`super::Stepper::steps`]).
+    pub carried: u64,
 }
 
 impl StageTimers {

@@ -1,0 +1,83 @@
+//! `Stepper::steps` carries the second half-kick of v into the next step's kick and drift where
+//! nothing reads the full-step velocities; the result must be the per-step one bit for bit.
+
+use grains_core::scene::Scene;
+use grains_core::step::World;
+
+fn dilute() -> String {
+    "seed = 5\n[domain]\nsolid_fraction = 0.2\n[particles]\ncount = 512\ndiameter = 1.0\nmass = 1.0\n\
+     [initial]\nplacement = \"lattice\"\ntemperature = 1.0\n\
+     [effects.contact]\nmodel = \"lsd\"\nstiffness = 1e5\ndamping = 44.0\n\
+     [time]\ndt = 1e-4\nsteps = 1\nskin = 0.2\ndashpot_velocity = \"half_step\"\n"
+        .to_string()
+}
+
+fn frictional_shear(dashpot: &str) -> String {
+    format!(
+        "seed = 7\n[domain]\nsolid_fraction = 0.55\n[particles]\ncount = 500\ndiameter = 1.0\ndensity = 1.0\n\
+         [initial]\nplacement = \"fcc\"\ntemperature = 25.0\n\
+         [effects.contact]\nmodel = \"lsd\"\nstiffness = 1e5\nrestitution = 0.7\n\
+         [effects.friction]\nmodel = \"tangential_spring\"\nmu = 0.5\n\
+         [shear]\nrate = 1.0\n[output]\nstress = false\n\
+         [time]\ndt = 1e-4\nsteps = 1\nskin = 0.2\ndashpot_velocity = \"{dashpot}\"\n"
+    )
+}
+
+/// Runs `total` steps one at a time and in calls of `k` steps; returns both worlds and the
+/// number of carried kicks.
+fn both(text: &str, total: u64, k: u64) -> (World, World, u64) {
+    let s = Scene::parse("fused.toml", text).expect("scene parses");
+    let mut one = s.build().expect("scene builds");
+    let mut many = s.build().expect("scene builds");
+    for _ in 0..total {
+        one.stepper.step(&mut one.world, &mut ()).expect("stable");
+    }
+    let mut done = 0;
+    while done < total {
+        let n = k.min(total - done);
+        many.stepper
+            .steps(&mut many.world, n, &mut ())
+            .expect("stable");
+        done += n;
+    }
+    (one.world, many.world, many.stepper.timers().carried)
+}
+
+fn assert_same(a: &World, b: &World, what: &str) {
+    assert_eq!(a.step, b.step, "{what}");
+    assert_eq!(a.time, b.time, "{what}");
+    assert_eq!(a.particles.pos, b.particles.pos, "{what}: positions");
+    assert_eq!(a.particles.vel, b.particles.vel, "{what}: velocities");
+    assert_eq!(a.particles.omega, b.particles.omega, "{what}: spins");
+}
+
+#[test]
+fn carried_kicks_give_the_per_step_state_bit_for_bit() {
+    // A colliding gas (frictionless) and a frictional Lees-Edwards shear (torques, sliding
+    // boundary), in calls of 7 and 64 steps; the guard scans every 10th step, where the kick
+    // is not carried.
+    for (name, text, total) in [
+        ("dilute", dilute(), 3000),
+        ("frictional shear", frictional_shear("half_step"), 600),
+    ] {
+        for k in [7, 64] {
+            let (one, many, carried) = both(&text, total, k);
+            assert_same(&one, &many, &format!("{name}, calls of {k}"));
+            // Kicks are carried except at the last step of a call and at the guard's scans.
+            let calls = total.div_ceil(k);
+            assert!(
+                carried > total - calls - total / 10 - 1 && carried < total - calls + 1,
+                "{name}, calls of {k}: {carried} kicks carried in {total} steps"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_predicted_dashpot_carries_nothing() {
+    // Its correction kick needs the previous forces at the step's end, so every kick is done
+    // in its own step; the result is still the per-step one.
+    let (one, many, carried) = both(&frictional_shear("predicted"), 200, 50);
+    assert_same(&one, &many, "predicted dashpot");
+    assert_eq!(carried, 0);
+}
