@@ -81,3 +81,26 @@ fn the_predicted_dashpot_carries_nothing() {
     assert_same(&one, &many, "predicted dashpot");
     assert_eq!(carried, 0);
 }
+
+#[test]
+fn an_unstable_step_inside_a_call_reports_the_per_step_state() {
+    // The overlap guard stops the frictional shear part-way through a call; the owed kick is
+    // settled first, so the stopped state is the one of stepping one at a time. Several
+    // bounds, so that some stop falls where the kick was carried (not at a tenth step).
+    let mut carried_stop = false;
+    for bound in [0.004, 0.005, 0.006, 0.007, 0.008] {
+        let text = frictional_shear("half_step") + &format!("[guard]\nmax_overlap = {bound}\n");
+        let s = Scene::parse("fused.toml", &text).expect("scene parses");
+        let (mut one, mut many) = (s.build().expect("builds"), s.build().expect("builds"));
+        let e1 = (0..5000)
+            .find_map(|_| one.stepper.step(&mut one.world, &mut ()).err())
+            .expect("the guard stops the per-step run");
+        let e2 = (0..100)
+            .find_map(|_| many.stepper.steps(&mut many.world, 64, &mut ()).err())
+            .expect("the guard stops the run in calls");
+        assert_eq!(e1.step, e2.step, "bound {bound}");
+        assert_same(&one.world, &many.world, &format!("bound {bound}"));
+        carried_stop |= e1.step % 10 != 0 && e1.step % 64 != 0;
+    }
+    assert!(carried_stop, "no stop where a kick was carried");
+}
