@@ -4,12 +4,13 @@
 use grains_core::scene::Scene;
 use grains_core::step::World;
 
-fn dilute() -> String {
-    "seed = 5\n[domain]\nsolid_fraction = 0.2\n[particles]\ncount = 512\ndiameter = 1.0\nmass = 1.0\n\
+fn dilute(dashpot: &str) -> String {
+    format!(
+        "seed = 5\n[domain]\nsolid_fraction = 0.2\n[particles]\ncount = 512\ndiameter = 1.0\nmass = 1.0\n\
      [initial]\nplacement = \"lattice\"\ntemperature = 1.0\n\
      [effects.contact]\nmodel = \"lsd\"\nstiffness = 1e5\ndamping = 44.0\n\
-     [time]\ndt = 1e-4\nsteps = 1\nskin = 0.2\ndashpot_velocity = \"half_step\"\n"
-        .to_string()
+     [time]\ndt = 1e-4\nsteps = 1\nskin = 0.2\ndashpot_velocity = \"{dashpot}\"\n"
+    )
 }
 
 fn frictional_shear(dashpot: &str) -> String {
@@ -54,11 +55,17 @@ fn assert_same(a: &World, b: &World, what: &str) {
 #[test]
 fn carried_kicks_give_the_per_step_state_bit_for_bit() {
     // A colliding gas (frictionless) and a frictional Lees-Edwards shear (torques, sliding
-    // boundary), in calls of 7 and 64 steps; the guard scans every 10th step, where the kick
-    // is not carried.
+    // boundary), with either dashpot velocity, in calls of 7 and 64 steps; the guard scans
+    // every 10th step, where the kick is not carried.
     for (name, text, total) in [
-        ("dilute", dilute(), 3000),
+        ("dilute", dilute("half_step"), 3000),
+        ("dilute, predicted dashpot", dilute("predicted"), 3000),
         ("frictional shear", frictional_shear("half_step"), 600),
+        (
+            "frictional shear, predicted dashpot",
+            frictional_shear("predicted"),
+            600,
+        ),
     ] {
         for k in [7, 64] {
             let (one, many, carried) = both(&text, total, k);
@@ -74,22 +81,20 @@ fn carried_kicks_give_the_per_step_state_bit_for_bit() {
 }
 
 #[test]
-fn the_predicted_dashpot_carries_nothing() {
-    // Its correction kick needs the previous forces at the step's end, so every kick is done
-    // in its own step; the result is still the per-step one.
-    let (one, many, carried) = both(&frictional_shear("predicted"), 200, 50);
-    assert_same(&one, &many, "predicted dashpot");
-    assert_eq!(carried, 0);
-}
-
-#[test]
 fn an_unstable_step_inside_a_call_reports_the_per_step_state() {
     // The overlap guard stops the frictional shear part-way through a call; the owed kick is
     // settled first, so the stopped state is the one of stepping one at a time. Several
     // bounds, so that some stop falls where the kick was carried (not at a tenth step).
     let mut carried_stop = false;
-    for bound in [0.004, 0.005, 0.006, 0.007, 0.008] {
-        let text = frictional_shear("half_step") + &format!("[guard]\nmax_overlap = {bound}\n");
+    for (bound, dashpot) in [
+        (0.004, "half_step"),
+        (0.005, "predicted"),
+        (0.006, "half_step"),
+        (0.007, "predicted"),
+        (0.008, "half_step"),
+        (0.009, "predicted"),
+    ] {
+        let text = frictional_shear(dashpot) + &format!("[guard]\nmax_overlap = {bound}\n");
         let s = Scene::parse("fused.toml", &text).expect("scene parses");
         let (mut one, mut many) = (s.build().expect("builds"), s.build().expect("builds"));
         let e1 = (0..5000)
@@ -98,8 +103,12 @@ fn an_unstable_step_inside_a_call_reports_the_per_step_state() {
         let e2 = (0..100)
             .find_map(|_| many.stepper.steps(&mut many.world, 64, &mut ()).err())
             .expect("the guard stops the run in calls");
-        assert_eq!(e1.step, e2.step, "bound {bound}");
-        assert_same(&one.world, &many.world, &format!("bound {bound}"));
+        assert_eq!(e1.step, e2.step, "bound {bound}, {dashpot}");
+        assert_same(
+            &one.world,
+            &many.world,
+            &format!("bound {bound}, {dashpot}"),
+        );
         carried_stop |= e1.step % 10 != 0 && e1.step % 64 != 0;
     }
     assert!(carried_stop, "no stop where a kick was carried");

@@ -3,7 +3,7 @@
 use super::forces::Forces;
 use crate::domain::PeriodicBox;
 use crate::par::light_min_len as min_len;
-use crate::state::Particles;
+use crate::state::{Particles, Vec3};
 use rayon::prelude::*;
 
 /// v += F/m Δt/2 and, when the laws exert torques, ω += τ/I Δt/2 (without torques ω is
@@ -41,8 +41,9 @@ pub(super) fn kick_omega(p: &mut Particles, f: &Forces, h: f64) {
 /// torques), then x += v Δt wrapped into the box, in one pass over the particles. In a sheared
 /// box a particle crossing the sliding boundary also has its v_x shifted by the streaming jump.
 ///
-/// With `owed` the previous step's second half-kick of v comes first in the same pass, the same
-/// operation as [`half_kick`]'s (v + F/m Δt/2, then + F/m Δt/2 again for this step).
+/// An owed kick of the previous step's end comes first in the same pass, the same operation as
+/// the one it stands for: [`Owed::Kick`] that of [`half_kick`] (v + F/m Δt/2, then + F/m Δt/2
+/// again for this step), [`Owed::Correction`] that of [`correct_kick`] (v + (F − F_old)/m Δt/2).
 ///
 /// Returns the kinetic energy those jumps added [J] when `count` asks for it (summed in index
 /// order, so sequential; 0 otherwise) and the largest |v| Δt of the pass [m], the bound on this
@@ -55,18 +56,26 @@ pub(super) fn kick_drift(
     dt: f64,
     torques: bool,
     count: bool,
-    owed: bool,
+    owed: Owed,
 ) -> Drift {
     if torques {
         kick_omega(p, f, 0.5 * dt);
     }
+    // Counted jumps come with energy counters, which owe nothing.
     let (fastest, gained) = match (domain.is_sheared(), count, owed) {
-        (true, true, false) => kick_drift_chunks::<true, true, false>(p, f, domain, dt),
-        (true, true, true) => kick_drift_chunks::<true, true, true>(p, f, domain, dt),
-        (true, false, false) => kick_drift_chunks::<true, false, false>(p, f, domain, dt),
-        (true, false, true) => kick_drift_chunks::<true, false, true>(p, f, domain, dt),
-        (false, _, false) => kick_drift_chunks::<false, false, false>(p, f, domain, dt),
-        (false, _, true) => kick_drift_chunks::<false, false, true>(p, f, domain, dt),
+        (true, true, _) => kick_drift_chunks::<true, true, NONE>(p, f, &[], domain, dt),
+        (true, false, Owed::Nothing) => {
+            kick_drift_chunks::<true, false, NONE>(p, f, &[], domain, dt)
+        }
+        (true, false, Owed::Kick) => kick_drift_chunks::<true, false, KICK>(p, f, &[], domain, dt),
+        (true, false, Owed::Correction(f0)) => {
+            kick_drift_chunks::<true, false, CORRECTION>(p, f, &f0.force, domain, dt)
+        }
+        (false, _, Owed::Nothing) => kick_drift_chunks::<false, false, NONE>(p, f, &[], domain, dt),
+        (false, _, Owed::Kick) => kick_drift_chunks::<false, false, KICK>(p, f, &[], domain, dt),
+        (false, _, Owed::Correction(f0)) => {
+            kick_drift_chunks::<false, false, CORRECTION>(p, f, &f0.force, domain, dt)
+        }
     };
     Drift {
         gained,
@@ -74,13 +83,30 @@ pub(super) fn kick_drift(
     }
 }
 
+/// What the previous step left owed to this step's kick and drift.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Owed<'a> {
+    /// Nothing: the previous step ended with full-step velocities.
+    Nothing,
+    /// The second half-kick v += F/m Δt/2.
+    Kick,
+    /// The predicted dashpot's correction v += (F − F_old)/m Δt/2 with these old forces.
+    Correction(&'a Forces),
+}
+
+const NONE: u8 = 0;
+const KICK: u8 = 1;
+const CORRECTION: u8 = 2;
+
 /// The fused kick and drift, one loop per kind of box (`SHEARED`: the sliding boundary shifts
 /// v_x of a crossing particle) and per use of the jumps (`COUNT`: their kinetic energy is
-/// summed, in index order on the calling thread) and per owed half-kick (`OWED`). Returns the
-/// largest |v|² of the pass and the energy the jumps added (0 unless counted).
-fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: bool>(
+/// summed, in index order on the calling thread) and per owed kick (`OWED`: [`NONE`], [`KICK`],
+/// or [`CORRECTION`] with the old forces `f0`, empty otherwise). Returns the largest |v|² of the
+/// pass and the energy the jumps added (0 unless counted).
+fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
     p: &mut Particles,
     f: &Forces,
+    f0: &[Vec3],
     domain: &PeriodicBox,
     dt: f64,
 ) -> (f64, f64) {
@@ -92,18 +118,23 @@ fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: bool>(
         min_len(p.len())
     };
     let h = 0.5 * dt;
+    // Without an owed correction the old forces are never read; the forces stand in for them
+    // so that the chunks zip.
+    let f0 = if OWED == CORRECTION { f0 } else { &f.force[..] };
     p.pos
         .par_chunks_mut(chunk)
         .zip(p.vel.par_chunks_mut(chunk))
         .zip(f.force.par_chunks(chunk).zip(p.inv_mass.par_chunks(chunk)))
-        .zip(p.mass.par_chunks(chunk))
-        .map(|(((xs, vs), (fs, ims)), ms)| {
+        .zip(p.mass.par_chunks(chunk).zip(f0.par_chunks(chunk)))
+        .map(|(((xs, vs), (fs, ims)), (ms, f0s))| {
             let (mut fastest, mut gained) = (0.0f64, 0.0);
             let n = xs.len().min(vs.len()).min(fs.len()).min(ims.len());
-            for k in 0..n.min(ms.len()) {
+            for k in 0..n.min(ms.len()).min(f0s.len()) {
                 let mut v = vs[k];
-                if OWED {
+                if OWED == KICK {
                     v += fs[k] * (ims[k] * h);
+                } else if OWED == CORRECTION {
+                    v += (fs[k] - f0s[k]) * (ims[k] * h);
                 }
                 v += fs[k] * (ims[k] * h);
                 let s = v.norm_squared();
@@ -139,6 +170,14 @@ pub(super) struct Drift {
 
 /// Replaces a predicted kick by the true one: v += (F_new − F_old)/m Δt/2 (and for ω).
 pub(super) fn correct_kick(p: &mut Particles, new: &Forces, old: &Forces, dt: f64, torques: bool) {
+    correct_v(p, new, old, dt);
+    if torques {
+        correct_omega(p, new, old, dt);
+    }
+}
+
+/// The translational part of [`correct_kick`].
+pub(super) fn correct_v(p: &mut Particles, new: &Forces, old: &Forces, dt: f64) {
     let h = 0.5 * dt;
     let m = min_len(p.len());
     p.vel
@@ -150,9 +189,12 @@ pub(super) fn correct_kick(p: &mut Particles, new: &Forces, old: &Forces, dt: f6
         .for_each(|(((v, f), f0), im)| {
             *v += (f - f0) * (im * h);
         });
-    if !torques {
-        return;
-    }
+}
+
+/// The rotational part of [`correct_kick`]: ω += (τ_new − τ_old)/I Δt/2.
+pub(super) fn correct_omega(p: &mut Particles, new: &Forces, old: &Forces, dt: f64) {
+    let h = 0.5 * dt;
+    let m = min_len(p.len());
     p.omega
         .par_iter_mut()
         .zip(&new.torque)

@@ -86,7 +86,8 @@ pub struct Stepper {
     counters: Option<EnergyCounters>,
     fluid: Option<Box<FluidEffect>>,
     awake: crate::par::KeepAwake,
-    /// The last step's second half-kick of v is still owed (inside [`Stepper::steps`] only).
+    /// The last step's second half-kick of v (with the predicted dashpot: its correction) is
+    /// still owed (inside [`Stepper::steps`] only).
     owed: bool,
 }
 
@@ -259,11 +260,11 @@ impl Stepper {
 
     /// `k` velocity-Verlet steps (the last one's report), the same bit for bit as `k` calls
     /// of [`Stepper::step`]. Nothing outside reads the state between them, so at the steps
-    /// where nothing inside does either (the half-step dashpot, no energy counters, no fluid,
-    /// no guard scan or energy check at that step), the second half-kick of v is carried into
-    /// the next step's fused kick and drift, v + F/m Δt/2 + F/m Δt/2 in the same two roundings:
-    /// one pass over the particles less per step. An unstable step settles the owed kick before
-    /// it reports.
+    /// where nothing inside does either (no energy counters, no fluid, no guard scan or energy
+    /// check at that step), the second half-kick of v is carried into the next step's fused
+    /// kick and drift, v + F/m Δt/2 + F/m Δt/2 in the same two roundings (with the predicted
+    /// dashpot its correction, v + (F − F_old)/m Δt/2 + F/m Δt/2): one pass over the particles
+    /// less per step. An unstable step settles the owed kick before it reports.
     pub fn steps(
         &mut self,
         world: &mut World,
@@ -282,17 +283,22 @@ impl Stepper {
     /// at its end reads the full-step velocities.
     fn may_defer_kick(&self, world: &World) -> bool {
         let end = world.step + 1;
-        self.dashpot == DashpotVelocity::HalfStep
-            && self.counters.is_none()
+        self.counters.is_none()
             && self.fluid.is_none()
             && !self.guard.scans_at(end)
             && !self.energy_check_at(world, end)
     }
 
-    /// Adds the owed second half-kick of v, if any.
+    /// Adds the owed second half-kick of v (or its correction), if any.
     fn settle(&mut self, world: &mut World) {
-        if std::mem::take(&mut self.owed) {
-            integrate::half_kick(&mut world.particles, &self.forces, self.dt, false);
+        if !std::mem::take(&mut self.owed) {
+            return;
+        }
+        let p = &mut world.particles;
+        if self.dashpot == DashpotVelocity::Predicted {
+            integrate::correct_v(p, &self.forces, &self.old, self.dt);
+        } else {
+            integrate::half_kick(p, &self.forces, self.dt, false);
         }
     }
 
@@ -310,6 +316,13 @@ impl Stepper {
         let t0 = Instant::now();
         // The sliding images are where they are at t + Δt (ch4 §1.5).
         world.domain.set_time(world.time + dt);
+        let predict = self.dashpot == DashpotVelocity::Predicted;
+        // The old forces still hold the previous step's, which its correction needs.
+        let owed = match (std::mem::take(&mut self.owed), predict) {
+            (false, _) => integrate::Owed::Nothing,
+            (true, false) => integrate::Owed::Kick,
+            (true, true) => integrate::Owed::Correction(&self.old),
+        };
         let drift = integrate::kick_drift(
             &mut world.particles,
             &self.forces,
@@ -317,11 +330,10 @@ impl Stepper {
             dt,
             torques,
             self.counters.is_some(),
-            std::mem::take(&mut self.owed),
+            owed,
         );
         let crossing = drift.gained;
         self.kernel.drifted(drift.max_step);
-        let predict = self.dashpot == DashpotVelocity::Predicted;
         if predict {
             self.old.force.clone_from(&self.forces.force);
             // Without torques ω is never kicked, so the old torques are never read.
@@ -347,14 +359,17 @@ impl Stepper {
             c.shear_work += crossing;
         }
         let t3 = Instant::now();
-        if predict {
-            integrate::correct_kick(&mut world.particles, &self.forces, &self.old, dt, torques);
-        } else if defer {
-            if torques {
+        if defer {
+            // ω is kicked now; only the kick of v is carried.
+            if torques && predict {
+                integrate::correct_omega(&mut world.particles, &self.forces, &self.old, dt);
+            } else if torques {
                 integrate::kick_omega(&mut world.particles, &self.forces, 0.5 * dt);
             }
             self.owed = true;
             self.timers.carried += 1;
+        } else if predict {
+            integrate::correct_kick(&mut world.particles, &self.forces, &self.old, dt, torques);
         } else {
             integrate::half_kick(&mut world.particles, &self.forces, dt, torques);
         }
