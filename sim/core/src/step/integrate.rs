@@ -63,7 +63,10 @@ pub(super) fn kick_drift(
     }
     // Counted jumps come with energy counters, which owe nothing.
     let (fastest, gained) = match (domain.is_sheared(), count, owed) {
-        (true, true, _) => kick_drift_chunks::<true, true, NONE>(p, f, &[], domain, dt),
+        (true, true, owed) => {
+            debug_assert!(matches!(owed, Owed::Nothing), "counted steps owe nothing");
+            kick_drift_chunks::<true, true, NONE>(p, f, &[], domain, dt)
+        }
         (true, false, Owed::Nothing) => {
             kick_drift_chunks::<true, false, NONE>(p, f, &[], domain, dt)
         }
