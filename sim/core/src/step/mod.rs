@@ -4,6 +4,9 @@
 //! (neighbour refresh inside, skin test) → body forces → half-kick → guard → contact events.
 //! Velocity-dependent forces (dashpots, tangential springs) see the half-step velocity, as in
 //! LAMMPS (ch2 §6). Each stage is timed; the totals are reported by [`Stepper::timers`].
+//! [`Stepper::steps`] takes several steps in one call and, where nothing reads the full-step
+//! velocities, carries each step's last kick of v into the next step's first pass (the same
+//! state bit for bit).
 
 mod diagnostics;
 mod forces;
