@@ -478,9 +478,9 @@ fn stress_agrees(grains: &Row, peers: &[Row], rate: f64) -> bool {
     let mut ok = mu_g.is_finite() && p_g.is_finite();
     for r in peers.iter().filter(|r| !r.stress.is_empty()) {
         let ((mu, se_mu), (p, se_p)) = stats(r);
-        let tol_mu = 3.0 * (se_mu * se_mu + se_mu_g * se_mu_g).sqrt();
-        let tol_p = 3.0 * (se_p * se_p + se_p_g * se_p_g).sqrt();
-        let agree = (mu - mu_g).abs() <= tol_mu && (p - p_g).abs() <= tol_p;
+        let (mu_agrees, tol_mu) = within_3_se((mu, se_mu), (mu_g, se_mu_g));
+        let (p_agrees, tol_p) = within_3_se((p, se_p), (p_g, se_p_g));
+        let agree = mu_agrees && p_agrees;
         println!(
             "{:<48} mu = tau/P {mu:.4} +- {se_mu:.4} ({:+.4} from grains, 3 sigma {tol_mu:.4}), P/(rho d^2 gamma_dot^2) {p:.4} +- {se_p:.4} ({:+.4}, 3 sigma {tol_p:.4}){}",
             r.label,
@@ -501,6 +501,13 @@ fn stress_agrees(grains: &Row, peers: &[Row], rate: f64) -> bool {
     ok
 }
 
+/// Whether two means with their standard errors, (m, se), lie within 3 combined standard errors
+/// of each other; also that tolerance.
+fn within_3_se(a: (f64, f64), b: (f64, f64)) -> (bool, f64) {
+    let tol = 3.0 * (a.1 * a.1 + b.1 * b.1).sqrt();
+    ((a.0 - b.0).abs() <= tol, tol)
+}
+
 /// Dense shear: the chaotic trajectories part within a strain of order 0.1, so the window mean
 /// of the peculiar temperature (samples after the start, 5-block standard error) of every code
 /// must lie within 3 combined standard errors of grains'.
@@ -509,8 +516,7 @@ fn mean_agrees(rows: &[Row], every: u64) -> bool {
     let mut ok = true;
     for r in rows {
         let (m, se) = block_mean(&r.t, 1);
-        let tol = 3.0 * (se * se + se_ref * se_ref).sqrt();
-        let agree = (m - m_ref).abs() <= tol;
+        let (agree, tol) = within_3_se((m, se), (m_ref, se_ref));
         println!(
             "{:<48} window mean T {m:.5e} +- {se:.1e} ({} samples every {every} steps; {:+.2e} from grains, 3 sigma {tol:.1e}){}",
             r.label,
