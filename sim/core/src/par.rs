@@ -1,88 +1,106 @@
-//! How light passes over the particles (a few flops per particle: kicks, drift, the skin scan)
-//! are split across threads, and how the pool's second thread is kept awake through a step.
+//! How the step's passes over the particles are split across threads: a [`Team`] that stays
+//! with the stepper runs piece k of every pass (kicks, drift, skin scan, list build, pair loop,
+//! guard scan) on thread k, and [`pieces`] cuts the arrays the same way for each pass.
 
-/// Below this many particles a light pass runs on the calling thread: it takes a few tens of
-/// µs, less than sharing it costs on this class of machine (a 2-core VM: the parallel second
-/// half-kick of the 19,683-sphere gas took 48 µs against 23 µs alone; with the second thread
-/// kept awake ([`KeepAwake`]) and one half per thread in every light pass, the 2-thread dilute
-/// step ran at 0.6× the speed of the serial passes, most likely because the serial passes in
-/// between (the pair loop's zeroing, the skin scan, the guard) pull each half back across the
-/// cores' caches).
-const SERIAL_BELOW: usize = 32_768;
+mod team;
+
+pub use team::{Team, MAX_PARTS};
+
+/// Below this many particles a light pass of the step (kicks, drift) runs on the calling
+/// thread: a few µs of work, about what a round trip through the team costs.
+pub(crate) const TEAM_LIGHT_BELOW: usize = 1024;
 
 /// Below this many listed pairs the pair loop runs on the calling thread (its chunks one after
-/// the other): a sparse list (a dilute gas) is a few µs of work.
-pub(crate) const SERIAL_PAIRS_BELOW: usize = 8192;
+/// the other): a sparse list (a small dilute gas) is a few µs of work.
+pub(crate) const TEAM_PAIRS_BELOW: usize = 1024;
 
-/// Whether a step over `n` particles and `pairs` listed pairs runs any pass in parallel (and so
-/// is worth keeping a second thread awake for).
-pub(crate) fn parallel_step(n: usize, pairs: usize) -> bool {
-    n >= SERIAL_BELOW || pairs >= SERIAL_PAIRS_BELOW
+/// Data that can be cut at an index into two pieces of the same kind.
+pub(crate) trait Cut: Sized {
+    /// Elements `..at` and `at..`.
+    fn cut(self, at: usize) -> (Self, Self);
 }
 
-/// Smallest piece a light parallel pass over `n` particles is split into (`n` itself, i.e. no
-/// split, below [`SERIAL_BELOW`]).
-pub(crate) fn light_min_len(n: usize) -> usize {
-    if n < SERIAL_BELOW {
-        n.max(1)
+impl<T> Cut for &mut [T] {
+    fn cut(self, at: usize) -> (Self, Self) {
+        self.split_at_mut(at.min(self.len()))
+    }
+}
+
+impl<T> Cut for &[T] {
+    fn cut(self, at: usize) -> (Self, Self) {
+        self.split_at(at.min(self.len()))
+    }
+}
+
+impl Cut for std::ops::Range<usize> {
+    fn cut(self, at: usize) -> (Self, Self) {
+        let mid = (self.start + at).min(self.end);
+        (self.start..mid, mid..self.end)
+    }
+}
+
+macro_rules! cut_tuple {
+    ($($t:ident $v:ident $a:ident $b:ident),+) => {
+        impl<$($t: Cut),+> Cut for ($($t,)+) {
+            fn cut(self, at: usize) -> (Self, Self) {
+                let ($($v,)+) = self;
+                $(let ($a, $b) = $v.cut(at);)+
+                (($($a,)+), ($($b,)+))
+            }
+        }
+    };
+}
+cut_tuple!(A a a0 a1, B b b0 b1);
+cut_tuple!(A a a0 a1, B b b0 b1, C c c0 c1);
+cut_tuple!(A a a0 a1, B b b0 b1, C c c0 c1, D d d0 d1);
+cut_tuple!(A a a0 a1, B b b0 b1, C c c0 c1, D d d0 d1, E e e0 e1);
+cut_tuple!(A a a0 a1, B b b0 b1, C c c0 c1, D d d0 d1, E e e0 e1, F f f0 f1);
+
+/// How many pieces a light pass over `n` particles is cut into for `team`.
+pub(crate) fn light_parts(team: &Team, n: usize) -> usize {
+    if n < TEAM_LIGHT_BELOW {
+        1
     } else {
-        4096
+        team.parts()
     }
 }
 
-/// Keeps an idle worker of the thread pool awake from the end of one step to the start of the
-/// next, so that the step's parallel passes do not wait for a sleeping thread to be woken (on a
-/// 2-core VM the 2-thread dense-shear forces stage took 214–228 µs per step with a sleeping
-/// worker and 168–192 µs with a kept one). The kept worker yields while it waits, so other
-/// processes on its core still run, and it gives up after [`KeepAwake::LIMIT`].
-#[derive(Debug, Default)]
-pub struct KeepAwake {
-    /// Bumped at the start of each step; a waiting worker returns when it changes.
-    generation: std::sync::Arc<std::sync::atomic::AtomicU64>,
-    waiting: bool,
-}
-
-impl KeepAwake {
-    /// Longest wait between two steps.
-    const LIMIT: std::time::Duration = std::time::Duration::from_millis(2);
-
-    /// A step starts: the waiting worker (if any) returns to the pool and takes its work.
-    pub fn starts(&mut self) {
-        if self.waiting {
-            self.generation
-                .fetch_add(1, std::sync::atomic::Ordering::Release);
-            self.waiting = false;
+/// `data` (of `n` elements) cut into `parts` contiguous pieces, piece k holding elements
+/// `k n / parts .. (k + 1) n / parts`: the same particles for every pass, so each thread
+/// keeps working on the particles it already holds in its cache.
+pub(crate) fn pieces<D: Cut>(data: D, n: usize, parts: usize) -> impl Iterator<Item = D> {
+    let parts = parts.max(1);
+    let mut rest = Some(data);
+    let mut at = 0;
+    (0..parts).filter_map(move |k| {
+        let end = (k + 1) * n / parts;
+        let d = rest.take()?;
+        if k + 1 == parts {
+            return Some(d);
         }
-    }
-
-    /// A step ended: with more than one thread and a step that runs passes in parallel
-    /// (`heavy`), one worker waits for the next step.
-    pub fn ended(&mut self, heavy: bool) {
-        if !heavy || rayon::current_num_threads() < 2 {
-            return;
-        }
-        use std::sync::atomic::Ordering;
-        let g = std::sync::Arc::clone(&self.generation);
-        let at = g.load(Ordering::Acquire);
-        let spawner = rayon::current_thread_index();
-        self.waiting = true;
-        rayon::spawn(move || {
-            // The stepping thread may pick the job up itself while it waits for a stolen half
-            // of a pass; it must not wait for its own next step there.
-            if spawner.is_some() && rayon::current_thread_index() == spawner {
-                return;
-            }
-            let t = std::time::Instant::now();
-            while g.load(Ordering::Acquire) == at && t.elapsed() < Self::LIMIT {
-                std::thread::yield_now();
-            }
-        });
-    }
+        let (a, b) = d.cut(end - at);
+        at = end;
+        rest = Some(b);
+        Some(a)
+    })
 }
 
-impl Drop for KeepAwake {
-    /// A dropped stepper lets its waiting worker go at once.
-    fn drop(&mut self) {
-        self.starts();
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pieces_cover_the_data_once_in_order() {
+        let mut x: Vec<u32> = (0..10).collect();
+        let y: Vec<u32> = (100..110).collect();
+        let got: Vec<(Vec<u32>, Vec<u32>)> = pieces((&mut x[..], &y[..]), 10, 3)
+            .map(|(a, b)| (a.to_vec(), b.to_vec()))
+            .collect();
+        assert_eq!(got.len(), 3);
+        assert_eq!(got[0].0, [0, 1, 2]);
+        assert_eq!(got[1].0, [3, 4, 5]);
+        assert_eq!(got[2].0, [6, 7, 8, 9]);
+        assert_eq!(got[2].1, [106, 107, 108, 109]);
+        assert_eq!(pieces(&y[..], 10, 1).count(), 1);
     }
 }

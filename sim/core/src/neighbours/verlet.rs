@@ -3,8 +3,8 @@
 
 use super::cells::CellGrid;
 use crate::domain::PeriodicBox;
+use crate::par::{light_parts, pieces, Team};
 use crate::state::Vec3;
-use rayon::prelude::*;
 
 /// Marker for "no old pair" in the rebuild map.
 pub const NO_PAIR: u32 = u32::MAX;
@@ -106,7 +106,9 @@ impl VerletList {
     /// √(1 − s + s²/2) (the worst case is r⁰ at 45° in the x-y plane), so an unlisted pair
     /// (|r⁰| ≥ R = 2 r_max + reach + skin) stays out of range while 2 max|d| < skin −
     /// R (1 − √(1 − s + s²/2)) (≈ skin − s R/2). γ̇ Δt is read off the offset: Δs / L_y.
-    pub fn needs_rebuild(&mut self, pos: &[Vec3], domain: &PeriodicBox) -> bool {
+    ///
+    /// The scan runs piece by piece across `team` (each thread the particles it drifted).
+    pub fn needs_rebuild(&mut self, team: &Team, pos: &[Vec3], domain: &PeriodicBox) -> bool {
         // A displacement bound holds only for motion the drifts reported.
         let drifted = self.pending.take();
         if self.pos_at_build.len() != pos.len() || self.builds == 0 {
@@ -148,16 +150,19 @@ impl VerletList {
         let lim = half * half;
         let mid = 0.5 * domain.lengths().y;
         self.scans += 1;
-        let d2 = pos
-            .par_iter()
-            .zip(self.pos_at_build.par_iter())
-            .with_min_len(crate::par::light_min_len(pos.len()))
-            .map(|(x, x0)| {
-                let mut d = domain.min_image(x - x0);
-                d.x -= strain * (x0.y - mid);
-                d.norm_squared()
-            })
-            .reduce(|| 0.0, f64::max);
+        let n = pos.len();
+        let mut d2 = 0.0f64;
+        team.scatter(
+            pieces((pos, &self.pos_at_build[..]), n, light_parts(team, n)),
+            |(xs, x0s)| {
+                xs.iter().zip(x0s).fold(0.0f64, |m, (x, x0)| {
+                    let mut d = domain.min_image(x - x0);
+                    d.x -= strain * (x0.y - mid);
+                    m.max(d.norm_squared())
+                })
+            },
+            |m| d2 = d2.max(m),
+        );
         // The scan's exact maximum is the bound from here on.
         self.moved = d2.sqrt();
         d2 > lim
@@ -189,21 +194,28 @@ impl VerletList {
 
     /// Rebuilds the list. Returns, for each new pair, the index of the same pair in the old list
     /// or [`NO_PAIR`].
-    pub fn build(&mut self, pos: &[Vec3], radius: &[f64], domain: &PeriodicBox) -> Vec<u32> {
+    /// The rows are found piece by piece across `team` (each thread the particles it drifts).
+    pub fn build(
+        &mut self,
+        team: &Team,
+        pos: &[Vec3],
+        radius: &[f64],
+        domain: &PeriodicBox,
+    ) -> Vec<u32> {
         let n = pos.len();
         let r_max = radius.iter().copied().fold(0.0, f64::max);
         let range = self.reach + self.skin;
         let grid = CellGrid::build(pos, domain, 2.0 * r_max + range);
-        // Rows of blocks of particles, each block one flat buffer (no allocation per
-        // particle): the j > i in range, ascending, and the count of each row.
-        const BLOCK: usize = 1024;
-        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
-            .into_par_iter()
-            .map(|b| {
-                let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+        // Rows of pieces of particles, each piece one flat buffer (no allocation per
+        // particle): the j > i in range, ascending, and the count of each row. A row does not
+        // depend on the piece it is found in.
+        let mut blocks: Vec<(Vec<u32>, Vec<u32>)> = Vec::with_capacity(team.parts());
+        team.scatter(
+            pieces(0..n, n, light_parts(team, n)),
+            |is: std::ops::Range<usize>| {
                 let mut js = Vec::new();
-                let mut counts = Vec::with_capacity(hi - lo);
-                for i in lo..hi {
+                let mut counts = Vec::with_capacity(is.len());
+                for i in is {
                     let s0 = js.len();
                     grid.for_each_near(i, |j| {
                         let j = j as usize;
@@ -219,8 +231,9 @@ impl VerletList {
                     counts.push((js.len() - s0) as u32);
                 }
                 (js, counts)
-            })
-            .collect();
+            },
+            |b| blocks.push(b),
+        );
         let rows = blocks.iter().flat_map(|(js, counts)| {
             counts.iter().scan(0usize, move |at, &c| {
                 let r = &js[*at..*at + c as usize];
@@ -311,7 +324,7 @@ mod tests {
                 .collect();
             let radius: Vec<f64> = (0..n).map(|_| 0.2 + 0.4 * rnd()).collect();
             let mut vl = VerletList::new(0.3, 0.2);
-            vl.build(&pos, &radius, &domain);
+            vl.build(&Team::default(), &pos, &radius, &domain);
             vl.build_transposed();
             let got: Vec<(u32, u32)> = vl.pi.iter().copied().zip(vl.pj.iter().copied()).collect();
             assert_eq!(got, brute(&pos, &radius, &domain, 0.5), "box {l}");
@@ -321,7 +334,7 @@ mod tests {
                 }
             }
             // A second build maps every pair to itself.
-            let map = vl.build(&pos, &radius, &domain);
+            let map = vl.build(&Team::default(), &pos, &radius, &domain);
             assert!(map.iter().enumerate().all(|(a, &b)| a as u32 == b));
         }
     }
@@ -339,7 +352,7 @@ mod tests {
                     .collect();
                 let radius: Vec<f64> = (0..n).map(|_| 0.2 + 0.3 * rnd()).collect();
                 let mut vl = VerletList::new(0.2, 0.2);
-                vl.build(&pos, &radius, &domain);
+                vl.build(&Team::default(), &pos, &radius, &domain);
                 let got: Vec<(u32, u32)> =
                     vl.pi.iter().copied().zip(vl.pj.iter().copied()).collect();
                 assert_eq!(
@@ -408,8 +421,8 @@ mod tests {
                     lab += 1;
                     lab_start.clone_from(&pos);
                 }
-                if vl.needs_rebuild(&pos, &domain) {
-                    vl.build(&pos, &radius, &domain);
+                if vl.needs_rebuild(&Team::default(), &pos, &domain) {
+                    vl.build(&Team::default(), &pos, &radius, &domain);
                     rebuilds += 1;
                     continue;
                 }
@@ -461,12 +474,12 @@ mod tests {
             if step > 0 {
                 bounded.drifted(fastest * dt);
             }
-            let a = bounded.needs_rebuild(&pos, &domain);
-            let b = scanned.needs_rebuild(&pos, &domain);
+            let a = bounded.needs_rebuild(&Team::default(), &pos, &domain);
+            let b = scanned.needs_rebuild(&Team::default(), &pos, &domain);
             assert_eq!(a, b, "step {step}: bound says {a}, scan says {b}");
             if a {
-                bounded.build(&pos, &radius, &domain);
-                scanned.build(&pos, &radius, &domain);
+                bounded.build(&Team::default(), &pos, &radius, &domain);
+                scanned.build(&Team::default(), &pos, &radius, &domain);
                 rebuilds += 1;
                 continue;
             }
@@ -491,11 +504,11 @@ mod tests {
         assert!(bounded.scans * 4 < scanned.scans, "{} scans", bounded.scans);
         // A test without a reported drift scans: the bound holds only for reported drifts.
         let before = bounded.scans;
-        bounded.needs_rebuild(&pos, &domain);
+        bounded.needs_rebuild(&Team::default(), &pos, &domain);
         assert_eq!(bounded.scans, before + 1);
         // With one reported (zero) drift it is settled without a scan.
         bounded.drifted(0.0);
-        assert!(!bounded.needs_rebuild(&pos, &domain));
+        assert!(!bounded.needs_rebuild(&Team::default(), &pos, &domain));
         assert_eq!(bounded.scans, before + 1);
     }
 }

@@ -10,6 +10,8 @@
 
 use super::pair_kernel::PairStats;
 use super::World;
+use crate::par::{light_parts, pieces, Team};
+use crate::state::Particles;
 
 /// Guard settings, from the scene.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -127,7 +129,12 @@ impl GuardConfig {
         self.finite_every > 0 && step.is_multiple_of(self.finite_every)
     }
 
-    pub(super) fn check(&self, w: &World, pairs: &PairStats) -> Result<(), Instability> {
+    pub(super) fn check(
+        &self,
+        team: &Team,
+        w: &World,
+        pairs: &PairStats,
+    ) -> Result<(), Instability> {
         if pairs.max_overlap > self.max_overlap {
             let p = &w.particles;
             let (i, j) = pairs.worst_pair;
@@ -140,7 +147,7 @@ impl GuardConfig {
                 },
             });
         }
-        if self.scans_at(w.step) {
+        if self.scans_at(w.step) && !all_finite(team, &w.particles) {
             let p = &w.particles;
             let bad: Vec<u64> = (0..p.len())
                 .filter(|&k| {
@@ -160,6 +167,23 @@ impl GuardConfig {
         }
         Ok(())
     }
+}
+
+/// Whether every position and velocity is finite, piece by piece across the team (each
+/// thread reading the particles it drifted).
+fn all_finite(team: &Team, p: &Particles) -> bool {
+    let n = p.len();
+    let mut ok = true;
+    team.scatter(
+        pieces((&p.pos[..], &p.vel[..]), n, light_parts(team, n)),
+        |(xs, vs)| {
+            xs.iter()
+                .zip(vs)
+                .all(|(x, v)| x.iter().chain(v.iter()).all(|c| c.is_finite()))
+        },
+        |piece| ok &= piece,
+    );
+    ok
 }
 
 #[cfg(test)]

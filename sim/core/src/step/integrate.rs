@@ -2,43 +2,56 @@
 
 use super::forces::Forces;
 use crate::domain::PeriodicBox;
-use crate::par::light_min_len as min_len;
+use crate::par::{light_parts, pieces, Team};
 use crate::state::{Particles, Vec3};
-use rayon::prelude::*;
 
 /// v += F/m Δt/2 and, when the laws exert torques, ω += τ/I Δt/2 (without torques ω is
 /// constant, so skipping it is exact).
-pub(super) fn half_kick(p: &mut Particles, f: &Forces, dt: f64, torques: bool) {
+pub(super) fn half_kick(team: &Team, p: &mut Particles, f: &Forces, dt: f64, torques: bool) {
     let h = 0.5 * dt;
-    let m = min_len(p.len());
-    p.vel
-        .par_iter_mut()
-        .zip(&f.force)
-        .zip(&p.inv_mass)
-        .with_min_len(m)
-        .for_each(|((v, f), im)| {
-            *v += f * (im * h);
-        });
+    kick(team, &mut p.vel, &f.force, &p.inv_mass, h);
     if torques {
-        kick_omega(p, f, h);
+        kick_omega(team, p, f, h);
     }
 }
 
-/// ω += τ/I h.
-pub(super) fn kick_omega(p: &mut Particles, f: &Forces, h: f64) {
-    let m = min_len(p.len());
-    p.omega
-        .par_iter_mut()
-        .zip(&f.torque)
-        .zip(&p.inv_inertia)
-        .with_min_len(m)
-        .for_each(|((w, t), ii)| {
-            *w += t * (ii * h);
-        });
+/// v += a/m h with `a` a force (or ω += τ/I h), piece by piece across the team.
+fn kick(team: &Team, v: &mut [Vec3], f: &[Vec3], inv_m: &[f64], h: f64) {
+    let n = v.len();
+    let parts = light_parts(team, n);
+    team.scatter(
+        pieces((v, f, inv_m), n, parts),
+        |(vs, fs, ims)| {
+            for ((v, f), im) in vs.iter_mut().zip(fs).zip(ims) {
+                *v += f * (im * h);
+            }
+        },
+        |()| {},
+    );
 }
 
-/// The first half-kick fused with the drift: v += F/m Δt/2 (and ω when the laws exert
-/// torques), then x += v Δt wrapped into the box, in one pass over the particles. In a sheared
+/// v += (F − F_old)/m h (or for ω), piece by piece across the team.
+fn correct(team: &Team, v: &mut [Vec3], f: &[Vec3], f0: &[Vec3], inv_m: &[f64], h: f64) {
+    let n = v.len();
+    let parts = light_parts(team, n);
+    team.scatter(
+        pieces((v, f, f0, inv_m), n, parts),
+        |(vs, fs, f0s, ims)| {
+            for (((v, f), f0), im) in vs.iter_mut().zip(fs).zip(f0s).zip(ims) {
+                *v += (f - f0) * (im * h);
+            }
+        },
+        |()| {},
+    );
+}
+
+/// ω += τ/I h.
+pub(super) fn kick_omega(team: &Team, p: &mut Particles, f: &Forces, h: f64) {
+    kick(team, &mut p.omega, &f.torque, &p.inv_inertia, h);
+}
+
+/// The first half-kick of v fused with the drift: v += F/m Δt/2, then x += v Δt wrapped into
+/// the box, in one pass over the particles (ω is kicked apart, by [`kick_omega`]). In a sheared
 /// box a particle crossing the sliding boundary also has its v_x shifted by the streaming jump.
 ///
 /// An owed kick of the previous step's end comes first in the same pass, the same operation as
@@ -50,34 +63,37 @@ pub(super) fn kick_omega(p: &mut Particles, f: &Forces, h: f64) {
 /// step's displacement that spares the neighbour list its scan (a maximum, so the same for any
 /// thread count).
 pub(super) fn kick_drift(
+    team: &Team,
     p: &mut Particles,
     f: &Forces,
     domain: &PeriodicBox,
     dt: f64,
-    torques: bool,
     count: bool,
     owed: Owed,
 ) -> Drift {
-    if torques {
-        kick_omega(p, f, 0.5 * dt);
-    }
     // Counted jumps come with energy counters, which owe nothing.
     let (fastest, gained) = match (domain.is_sheared(), count, owed) {
         (true, true, owed) => {
             debug_assert!(matches!(owed, Owed::Nothing), "counted steps owe nothing");
-            kick_drift_chunks::<true, true, NONE>(p, f, &[], domain, dt)
+            kick_drift_chunks::<true, true, NONE>(team, p, f, &[], domain, dt)
         }
         (true, false, Owed::Nothing) => {
-            kick_drift_chunks::<true, false, NONE>(p, f, &[], domain, dt)
+            kick_drift_chunks::<true, false, NONE>(team, p, f, &[], domain, dt)
         }
-        (true, false, Owed::Kick) => kick_drift_chunks::<true, false, KICK>(p, f, &[], domain, dt),
+        (true, false, Owed::Kick) => {
+            kick_drift_chunks::<true, false, KICK>(team, p, f, &[], domain, dt)
+        }
         (true, false, Owed::Correction(f0)) => {
-            kick_drift_chunks::<true, false, CORRECTION>(p, f, &f0.force, domain, dt)
+            kick_drift_chunks::<true, false, CORRECTION>(team, p, f, &f0.force, domain, dt)
         }
-        (false, _, Owed::Nothing) => kick_drift_chunks::<false, false, NONE>(p, f, &[], domain, dt),
-        (false, _, Owed::Kick) => kick_drift_chunks::<false, false, KICK>(p, f, &[], domain, dt),
+        (false, _, Owed::Nothing) => {
+            kick_drift_chunks::<false, false, NONE>(team, p, f, &[], domain, dt)
+        }
+        (false, _, Owed::Kick) => {
+            kick_drift_chunks::<false, false, KICK>(team, p, f, &[], domain, dt)
+        }
         (false, _, Owed::Correction(f0)) => {
-            kick_drift_chunks::<false, false, CORRECTION>(p, f, &f0.force, domain, dt)
+            kick_drift_chunks::<false, false, CORRECTION>(team, p, f, &f0.force, domain, dt)
         }
     };
     Drift {
@@ -107,29 +123,33 @@ const CORRECTION: u8 = 2;
 /// or [`CORRECTION`] with the old forces `f0`, empty otherwise). Returns the largest |v|² of the
 /// pass and the energy the jumps added (0 unless counted).
 fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
+    team: &Team,
     p: &mut Particles,
     f: &Forces,
     f0: &[Vec3],
     domain: &PeriodicBox,
     dt: f64,
 ) -> (f64, f64) {
-    // Explicit chunks keep the inner loop plain (no iterator adapters between the loads and
-    // the stores); the maximum is the same for any split, and a counted pass is one chunk.
-    let chunk = if COUNT {
-        p.len().max(1)
-    } else {
-        min_len(p.len())
-    };
+    // Plain slices keep the inner loop plain (no iterator adapters between the loads and the
+    // stores); the maximum is the same for any cut, and a counted pass is one piece.
+    let n = p.len();
+    let parts = if COUNT { 1 } else { light_parts(team, n) };
     let h = 0.5 * dt;
     // Without an owed correction the old forces are never read; the forces stand in for them
-    // so that the chunks zip.
+    // so that the pieces line up.
     let f0 = if OWED == CORRECTION { f0 } else { &f.force[..] };
-    p.pos
-        .par_chunks_mut(chunk)
-        .zip(p.vel.par_chunks_mut(chunk))
-        .zip(f.force.par_chunks(chunk).zip(p.inv_mass.par_chunks(chunk)))
-        .zip(p.mass.par_chunks(chunk).zip(f0.par_chunks(chunk)))
-        .map(|(((xs, vs), (fs, ims)), (ms, f0s))| {
+    let data = (
+        &mut p.pos[..],
+        &mut p.vel[..],
+        &f.force[..],
+        &p.inv_mass[..],
+        &p.mass[..],
+        f0,
+    );
+    let (mut fastest, mut gained) = (0.0f64, 0.0);
+    team.scatter(
+        pieces(data, n, parts),
+        |(xs, vs, fs, ims, ms, f0s)| {
             let (mut fastest, mut gained) = (0.0f64, 0.0);
             let n = xs.len().min(vs.len()).min(fs.len()).min(ims.len());
             for k in 0..n.min(ms.len()).min(f0s.len()) {
@@ -158,8 +178,13 @@ fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
                 xs[k] = x;
             }
             (fastest, gained)
-        })
-        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1 + b.1))
+        },
+        |(a, b)| {
+            fastest = fastest.max(a);
+            gained += b;
+        },
+    );
+    (fastest, gained)
 }
 
 /// What the fused kick and drift report.
@@ -172,39 +197,40 @@ pub(super) struct Drift {
 }
 
 /// Replaces a predicted kick by the true one: v += (F_new − F_old)/m Δt/2 (and for ω).
-pub(super) fn correct_kick(p: &mut Particles, new: &Forces, old: &Forces, dt: f64, torques: bool) {
-    correct_v(p, new, old, dt);
+pub(super) fn correct_kick(
+    team: &Team,
+    p: &mut Particles,
+    new: &Forces,
+    old: &Forces,
+    dt: f64,
+    torques: bool,
+) {
+    correct_v(team, p, new, old, dt);
     if torques {
-        correct_omega(p, new, old, dt);
+        correct_omega(team, p, new, old, dt);
     }
 }
 
 /// The translational part of [`correct_kick`].
-pub(super) fn correct_v(p: &mut Particles, new: &Forces, old: &Forces, dt: f64) {
-    let h = 0.5 * dt;
-    let m = min_len(p.len());
-    p.vel
-        .par_iter_mut()
-        .zip(&new.force)
-        .zip(&old.force)
-        .zip(&p.inv_mass)
-        .with_min_len(m)
-        .for_each(|(((v, f), f0), im)| {
-            *v += (f - f0) * (im * h);
-        });
+pub(super) fn correct_v(team: &Team, p: &mut Particles, new: &Forces, old: &Forces, dt: f64) {
+    correct(
+        team,
+        &mut p.vel,
+        &new.force,
+        &old.force,
+        &p.inv_mass,
+        0.5 * dt,
+    );
 }
 
 /// The rotational part of [`correct_kick`]: ω += (τ_new − τ_old)/I Δt/2.
-pub(super) fn correct_omega(p: &mut Particles, new: &Forces, old: &Forces, dt: f64) {
-    let h = 0.5 * dt;
-    let m = min_len(p.len());
-    p.omega
-        .par_iter_mut()
-        .zip(&new.torque)
-        .zip(&old.torque)
-        .zip(&p.inv_inertia)
-        .with_min_len(m)
-        .for_each(|(((w, t), t0), ii)| {
-            *w += (t - t0) * (ii * h);
-        });
+pub(super) fn correct_omega(team: &Team, p: &mut Particles, new: &Forces, old: &Forces, dt: f64) {
+    correct(
+        team,
+        &mut p.omega,
+        &new.torque,
+        &old.torque,
+        &p.inv_inertia,
+        0.5 * dt,
+    );
 }

@@ -25,6 +25,7 @@ pub use timers::StageTimers;
 
 use crate::domain::PeriodicBox;
 use crate::fluid::effect::FluidEffect;
+pub use crate::par::Team;
 use crate::state::{Particles, Vec3};
 use std::time::Instant;
 
@@ -88,7 +89,8 @@ pub struct Stepper {
     energy: EnergyWatch,
     counters: Option<EnergyCounters>,
     fluid: Option<Box<FluidEffect>>,
-    awake: crate::par::KeepAwake,
+    /// The threads the step's passes are split across (as many as the rayon pool it runs in).
+    team: Team,
     /// The last step's second half-kick of v (with the predicted dashpot: its correction) is
     /// still owed (inside [`Stepper::steps`] only).
     owed: bool,
@@ -116,7 +118,7 @@ impl Stepper {
             energy: EnergyWatch::default(),
             counters: None,
             fluid: None,
-            awake: Default::default(),
+            team: Team::default(),
             owed: false,
         }
     }
@@ -235,9 +237,15 @@ impl Stepper {
         }
         let mut domain = world.domain;
         domain.set_time(world.time);
-        let stats = self
-            .kernel
-            .compute(&world.particles, &domain, self.dt, &mut self.forces, None);
+        self.fit_team();
+        let stats = self.kernel.compute(
+            &self.team,
+            &world.particles,
+            &domain,
+            self.dt,
+            &mut self.forces,
+            None,
+        );
         self.add_body(&world.particles);
         self.add_hydro(&world.particles);
         self.primed = true;
@@ -249,6 +257,15 @@ impl Stepper {
     pub fn ensure_primed(&mut self, world: &World) {
         if !self.primed {
             self.prime(world);
+        }
+    }
+
+    /// Sizes the team to the rayon pool the stepper runs in (a stepper moved into a pool of
+    /// another size follows it).
+    fn fit_team(&mut self) {
+        let want = rayon::current_num_threads().min(crate::par::MAX_PARTS);
+        if self.team.parts() != want {
+            self.team = Team::new(want);
         }
     }
 
@@ -299,9 +316,9 @@ impl Stepper {
         }
         let p = &mut world.particles;
         if self.dashpot == DashpotVelocity::Predicted {
-            integrate::correct_v(p, &self.forces, &self.old, self.dt);
+            integrate::correct_v(&self.team, p, &self.forces, &self.old, self.dt);
         } else {
-            integrate::half_kick(p, &self.forces, self.dt, false);
+            integrate::half_kick(&self.team, p, &self.forces, self.dt, false);
         }
     }
 
@@ -312,8 +329,8 @@ impl Stepper {
         sink: &mut impl StepSink,
         defer: bool,
     ) -> Result<StepReport, Instability> {
+        self.fit_team();
         self.ensure_primed(world);
-        self.awake.starts();
         let dt = self.dt;
         let torques = self.kernel.torques();
         let t0 = Instant::now();
@@ -326,12 +343,15 @@ impl Stepper {
             (true, false) => integrate::Owed::Kick,
             (true, true) => integrate::Owed::Correction(&self.old),
         };
+        if torques {
+            integrate::kick_omega(&self.team, &mut world.particles, &self.forces, 0.5 * dt);
+        }
         let drift = integrate::kick_drift(
+            &self.team,
             &mut world.particles,
             &self.forces,
             &world.domain,
             dt,
-            torques,
             self.counters.is_some(),
             owed,
         );
@@ -343,12 +363,13 @@ impl Stepper {
             if torques {
                 self.old.torque.clone_from(&self.forces.torque);
             }
-            integrate::half_kick(&mut world.particles, &self.old, dt, torques);
+            integrate::half_kick(&self.team, &mut world.particles, &self.old, dt, torques);
         }
         let t2 = Instant::now();
         let want = sink.wants_contacts();
         self.events.clear();
         let pairs = self.kernel.compute(
+            &self.team,
             &world.particles,
             &world.domain,
             dt,
@@ -365,16 +386,29 @@ impl Stepper {
         if defer {
             // ω is kicked now; only the kick of v is carried.
             if torques && predict {
-                integrate::correct_omega(&mut world.particles, &self.forces, &self.old, dt);
+                integrate::correct_omega(
+                    &self.team,
+                    &mut world.particles,
+                    &self.forces,
+                    &self.old,
+                    dt,
+                );
             } else if torques {
-                integrate::kick_omega(&mut world.particles, &self.forces, 0.5 * dt);
+                integrate::kick_omega(&self.team, &mut world.particles, &self.forces, 0.5 * dt);
             }
             self.owed = true;
             self.timers.carried += 1;
         } else if predict {
-            integrate::correct_kick(&mut world.particles, &self.forces, &self.old, dt, torques);
+            integrate::correct_kick(
+                &self.team,
+                &mut world.particles,
+                &self.forces,
+                &self.old,
+                dt,
+                torques,
+            );
         } else {
-            integrate::half_kick(&mut world.particles, &self.forces, dt, torques);
+            integrate::half_kick(&self.team, &mut world.particles, &self.forces, dt, torques);
         }
         if let Some(c) = self.counters.as_mut() {
             c.add_heating(&world.particles, &world.domain, dt);
@@ -387,7 +421,7 @@ impl Stepper {
         let t4 = Instant::now();
         let verdict = self
             .guard
-            .check(world, &pairs)
+            .check(&self.team, world, &pairs)
             .and_then(|()| self.check_energy(world));
         if verdict.is_err() {
             self.settle(world);
@@ -397,10 +431,6 @@ impl Stepper {
         }
         let t5 = Instant::now();
         self.timers.add(t0, t2, t3, t4, t5, pairs.rebuilt);
-        self.awake.ended(crate::par::parallel_step(
-            world.particles.len(),
-            self.kernel.list().len(),
-        ));
         verdict.map(|()| StepReport { pairs })
     }
 

@@ -11,6 +11,7 @@ use super::forces::Forces;
 use crate::domain::PeriodicBox;
 use crate::effects::{CohesionLaw, NormalLaw, PairGeom, Resolved, TangentialLaw, TorquePair};
 use crate::neighbours::{VerletList, NO_PAIR};
+use crate::par::{light_parts, Team};
 use crate::state::{Particles, Vec3};
 use rayon::prelude::*;
 
@@ -103,8 +104,11 @@ pub trait PairKernel: Send + Sync {
     fn name(&self) -> String;
     /// Evaluates all pair forces into `out` (zeroing it first); `events` receives contact
     /// transitions when given.
+    /// The pair loop's chunks are split across `team` (a dense list) or run on the calling
+    /// thread (a sparse one); the forces are the same bit for bit either way.
     fn compute(
         &mut self,
+        team: &Team,
         p: &Particles,
         domain: &PeriodicBox,
         dt: f64,
@@ -286,12 +290,13 @@ fn chunk_bound(n: usize, chunks: usize, c: usize) -> usize {
     c * n / chunks
 }
 
-/// Chunks of the pair sum for `n` particles.
+/// Chunks of the pair sum for `n` particles: a power of two, so that the runs of whole chunks
+/// given to 2, 4 or 8 threads are equal.
 fn chunk_count(n: usize) -> usize {
     if n < 2 {
         1
     } else {
-        n.div_ceil(CHUNK).max(2)
+        n.div_ceil(CHUNK).max(2).next_power_of_two()
     }
 }
 
@@ -359,15 +364,15 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             now: Vec::new(),
             spills: Vec::new(),
             kinds: Vec::new(),
-            serial_below: crate::par::SERIAL_PAIRS_BELOW,
+            serial_below: crate::par::TEAM_PAIRS_BELOW,
             diag_on: false,
             diag: Vec::new(),
         }
     }
 
-    fn rebuild(&mut self, p: &Particles, domain: &PeriodicBox) {
+    fn rebuild(&mut self, team: &Team, p: &Particles, domain: &PeriodicBox) {
         let old_h: Vec<T::History> = self.histories().collect();
-        let map = self.list.build(&p.pos, &p.radius, domain);
+        let map = self.list.build(team, &p.pos, &p.radius, domain);
         let old_t = std::mem::take(&mut self.touching);
         self.touching = map
             .iter()
@@ -521,14 +526,44 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         r
     }
 
-    /// Evaluates the chunks `c0..c1` into `s`, halving the run across threads while `parallel`.
+    /// Evaluates all chunks into `s`, cut into `parts` runs of whole chunks, run k on thread k
+    /// of `team`; the statistics are merged in chunk order.
+    fn run_parts(
+        &self,
+        team: &Team,
+        st: &Step,
+        parts: usize,
+        s: Span<T::History, T::Torque>,
+    ) -> ChunkStats {
+        let first = |k: usize| k * st.chunks / parts;
+        let runs = (0..parts).scan(Some(s), |rest, k| {
+            let s = rest.take()?;
+            let (c0, c1) = (first(k), first(k + 1));
+            if k + 1 == parts {
+                return Some((c0, c1, s));
+            }
+            let (lo, m) = (st.bound(c0), st.bound(c1));
+            let row = &self.list.row;
+            let (a, b) = s.split(m - lo, (row[m] - row[lo]) as usize, c1 - c0);
+            *rest = Some(b);
+            Some((c0, c1, a))
+        });
+        let mut seen = ChunkStats::NONE;
+        team.scatter(
+            runs,
+            |(c0, c1, s)| self.run_chunks(st, c0, c1, s),
+            |x| seen = seen.merge(x),
+        );
+        seen
+    }
+
+    /// Evaluates the chunks `c0..c1` into `s`, one after the other.
     fn run_chunks(
         &self,
         st: &Step,
         c0: usize,
         c1: usize,
         s: Span<T::History, T::Torque>,
-        parallel: bool,
     ) -> ChunkStats {
         if c1 - c0 == 1 {
             return self.sum_chunk(st, c0, s);
@@ -537,16 +572,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         let (lo, m) = (st.bound(c0), st.bound(mid));
         let row = &self.list.row;
         let (a, b) = s.split(m - lo, (row[m] - row[lo]) as usize, mid - c0);
-        if parallel {
-            let (x, y) = rayon::join(
-                || self.run_chunks(st, c0, mid, a, true),
-                || self.run_chunks(st, mid, c1, b, true),
-            );
-            x.merge(y)
-        } else {
-            let x = self.run_chunks(st, c0, mid, a, false);
-            x.merge(self.run_chunks(st, mid, c1, b, false))
-        }
+        let x = self.run_chunks(st, c0, mid, a);
+        x.merge(self.run_chunks(st, mid, c1, b))
     }
 
     /// Evaluates the rows of chunk `c`: each pair force is added to both particles in pair
@@ -673,15 +700,16 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
 
     fn compute(
         &mut self,
+        team: &Team,
         p: &Particles,
         domain: &PeriodicBox,
         dt: f64,
         out: &mut Forces,
         events: Option<&mut Vec<ContactEvent>>,
     ) -> PairStats {
-        let rebuilt = self.list.needs_rebuild(&p.pos, domain);
+        let rebuilt = self.list.needs_rebuild(team, &p.pos, domain);
         if rebuilt {
-            self.rebuild(p, domain);
+            self.rebuild(team, p, domain);
         }
 
         let n = p.len();
@@ -720,7 +748,14 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
                 kinds: &mut kinds,
                 spills: &mut spills[..chunks],
             };
-            self.run_chunks(&st, 0, chunks, span, pairs >= self.serial_below)
+            // A sparse list still zeroes every particle's force: that is a light pass, cut
+            // like the others so that each thread writes the forces it reads in its kicks.
+            let parts = if pairs >= self.serial_below || light_parts(team, n) > 1 {
+                team.parts().min(chunks)
+            } else {
+                1
+            };
+            self.run_parts(team, &st, parts, span)
         };
         self.hist = next;
         self.hist_next = hist;
@@ -849,7 +884,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
 
     fn restore_history(&mut self, p: &Particles, domain: &PeriodicBox, h: &[PairHistory]) {
         self.list = VerletList::new(self.list.reach, self.list.skin);
-        self.rebuild(p, domain);
+        self.rebuild(&Team::default(), p, domain);
         let index: std::collections::HashMap<u64, u32> =
             p.id.iter()
                 .enumerate()
@@ -932,7 +967,7 @@ mod tests {
         let mut k = frictional();
         k.set_diagnostics(true);
         let mut f = Forces::new(p.len(), false);
-        let stats = k.compute(&p, &domain, 1e-4, &mut f, None);
+        let stats = k.compute(&Team::default(), &p, &domain, 1e-4, &mut f, None);
         assert!(stats.contacts > 2 * p.len(), "{} contacts", stats.contacts);
         assert_eq!(chunk_count(p.len()), 2);
         let spilled = k.spills[0].len();
@@ -971,15 +1006,15 @@ mod tests {
         let (mut began, mut ended, mut sparse) = (0, 0, false);
         for step in 0..40 {
             if step > 0 {
-                b.rebuild(&p, &domain);
+                b.rebuild(&Team::default(), &p, &domain);
             }
             if step % 5 == 4 {
                 let h = c.history(&p);
                 c.restore_history(&p, &domain, &h);
             }
-            let sa = a.compute(&p, &domain, 1e-4, &mut f[0], None);
-            let sb = b.compute(&p, &domain, 1e-4, &mut f[1], None);
-            let sc = c.compute(&p, &domain, 1e-4, &mut f[2], None);
+            let sa = a.compute(&Team::default(), &p, &domain, 1e-4, &mut f[0], None);
+            let sb = b.compute(&Team::default(), &p, &domain, 1e-4, &mut f[1], None);
+            let sc = c.compute(&Team::default(), &p, &domain, 1e-4, &mut f[2], None);
             assert_eq!(sa.contacts, sb.contacts, "step {step}");
             assert_eq!(sa.contacts, sc.contacts, "step {step}");
             for other in &f[1..] {
@@ -1003,22 +1038,26 @@ mod tests {
 
     #[test]
     fn the_parallel_chunks_give_the_serial_forces_bit_for_bit() {
-        // 27 chunks halved across two threads against the same chunks one after the other.
+        // 32 chunks (a power of two) cut across two and three threads against the same chunks
+        // one after the other.
         let (p, domain) = overlapping(48);
         assert!(chunk_count(p.len()) > 20);
         let run = |threads: usize, serial_below: usize| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
+            let team = Team::new(threads);
+            assert_eq!(team.parts(), threads);
             let mut k = frictional();
             k.serial_below = serial_below;
             let mut f = Forces::new(p.len(), false);
-            let stats = pool.install(|| k.compute(&p, &domain, 1e-4, &mut f, None));
+            let stats = k.compute(&team, &p, &domain, 1e-4, &mut f, None);
             (f, stats)
         };
         let (serial, s1) = run(1, usize::MAX);
         let (parallel, s2) = run(2, 0);
+        // Three threads: runs of unequal length, one of them ending inside a halving.
+        let (odd, s3) = run(3, 0);
+        assert_eq!(s1, s3);
+        assert_eq!(serial.force, odd.force);
+        assert_eq!(serial.torque, odd.torque);
         assert!(s1.contacts > 2 * p.len());
         assert_eq!(s1, s2);
         assert_eq!(serial.force, parallel.force);
