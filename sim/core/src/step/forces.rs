@@ -11,6 +11,10 @@ pub struct Forces {
     pub torque: Vec<Vec3>,
     /// Per-kind split, kept only when a consumer asked for it (two-point budgets).
     pub by_kind: Option<KindForces>,
+    /// `Some(list)`: force and torque are exactly zero outside the particles of `list`
+    /// (ascending), so a kick needs to visit only those: in a dilute gas most particles are
+    /// between collisions at any instant. `None`: any particle may carry a force.
+    pub acting: Option<Vec<u32>>,
 }
 
 /// Per-particle forces split by [`crate::effects::ForceKind`] [N].
@@ -42,6 +46,45 @@ impl Forces {
                 body: z(),
                 hydro: z(),
             }),
+            acting: Some(Vec::new()),
+        }
+    }
+
+    /// The particles that may carry a force: all (`None`), or the ascending list.
+    pub fn acting(&self) -> Option<&[u32]> {
+        self.acting.as_deref()
+    }
+
+    /// Makes `self` a copy of `src` (force, the torque when `torques`, the acting list),
+    /// visiting only the listed particles of both when both are sparse and of one size.
+    /// Without `torques` the torques are never read, so none are kept.
+    pub(crate) fn copy_from(&mut self, src: &Forces, torques: bool) {
+        let same = self.force.len() == src.force.len()
+            && (!torques || self.torque.len() == src.torque.len());
+        match (self.acting.as_mut(), src.acting.as_deref()) {
+            (Some(mine), Some(theirs)) if same => {
+                for &k in mine.iter() {
+                    self.force[k as usize] = Vec3::zeros();
+                    if torques {
+                        self.torque[k as usize] = Vec3::zeros();
+                    }
+                }
+                for &k in theirs {
+                    self.force[k as usize] = src.force[k as usize];
+                    if torques {
+                        self.torque[k as usize] = src.torque[k as usize];
+                    }
+                }
+                mine.clear();
+                mine.extend_from_slice(theirs);
+            }
+            _ => {
+                self.force.clone_from(&src.force);
+                if torques {
+                    self.torque.clone_from(&src.torque);
+                }
+                self.acting.clone_from(&src.acting);
+            }
         }
     }
 }
@@ -52,6 +95,10 @@ impl Forces {
         let v = |x: &Vec<Vec3>| x.capacity() * std::mem::size_of::<Vec3>();
         v(&self.force)
             + v(&self.torque)
+            + self
+                .acting
+                .as_ref()
+                .map_or(0, |l| l.capacity() * std::mem::size_of::<u32>())
             + self.by_kind.as_ref().map_or(0, |k| {
                 v(&k.contact) + v(&k.cohesion) + v(&k.friction) + v(&k.body) + v(&k.hydro)
             })

@@ -9,14 +9,22 @@ use crate::state::{Particles, Vec3};
 /// constant, so skipping it is exact).
 pub(super) fn half_kick(team: &Team, p: &mut Particles, f: &Forces, dt: f64, torques: bool) {
     let h = 0.5 * dt;
-    kick(team, &mut p.vel, &f.force, &p.inv_mass, h);
+    kick(team, &mut p.vel, &f.force, &p.inv_mass, h, f.acting());
     if torques {
         kick_omega(team, p, f, h);
     }
 }
 
-/// v += a/m h with `a` a force (or ω += τ/I h), piece by piece across the team.
-fn kick(team: &Team, v: &mut [Vec3], f: &[Vec3], inv_m: &[f64], h: f64) {
+/// v += a/m h with `a` a force (or ω += τ/I h), piece by piece across the team, or only on
+/// the `acting` particles when the forces are zero elsewhere (v + 0 is v).
+fn kick(team: &Team, v: &mut [Vec3], f: &[Vec3], inv_m: &[f64], h: f64, acting: Option<&[u32]>) {
+    if let Some(list) = acting {
+        for &k in list {
+            let k = k as usize;
+            v[k] += f[k] * (inv_m[k] * h);
+        }
+        return;
+    }
     let n = v.len();
     let parts = light_parts(team, n);
     team.scatter(
@@ -30,8 +38,22 @@ fn kick(team: &Team, v: &mut [Vec3], f: &[Vec3], inv_m: &[f64], h: f64) {
     );
 }
 
-/// v += (F − F_old)/m h (or for ω), piece by piece across the team.
-fn correct(team: &Team, v: &mut [Vec3], f: &[Vec3], f0: &[Vec3], inv_m: &[f64], h: f64) {
+/// v += (F − F_old)/m h (or for ω), piece by piece across the team, or only on the
+/// particles either force set acts on when both are zero elsewhere.
+fn correct(
+    team: &Team,
+    v: &mut [Vec3],
+    (f, f0): (&[Vec3], &[Vec3]),
+    inv_m: &[f64],
+    h: f64,
+    acting: Option<Union>,
+) {
+    if let Some(list) = acting {
+        for k in list {
+            v[k] += (f[k] - f0[k]) * (inv_m[k] * h);
+        }
+        return;
+    }
     let n = v.len();
     let parts = light_parts(team, n);
     team.scatter(
@@ -47,7 +69,41 @@ fn correct(team: &Team, v: &mut [Vec3], f: &[Vec3], f0: &[Vec3], inv_m: &[f64], 
 
 /// ω += τ/I h.
 pub(super) fn kick_omega(team: &Team, p: &mut Particles, f: &Forces, h: f64) {
-    kick(team, &mut p.omega, &f.torque, &p.inv_inertia, h);
+    kick(team, &mut p.omega, &f.torque, &p.inv_inertia, h, f.acting());
+}
+
+/// The particles that the force sets `a` and `b` act on, ascending and each once, or `None`
+/// when either may act on any particle.
+fn union<'a>(a: &'a Forces, b: &'a Forces) -> Option<Union<'a>> {
+    Some(Union {
+        a: a.acting()?,
+        b: b.acting()?,
+    })
+}
+
+/// Merge of two ascending lists of particles (see [`union`]).
+struct Union<'a> {
+    a: &'a [u32],
+    b: &'a [u32],
+}
+
+impl Iterator for Union<'_> {
+    type Item = usize;
+    fn next(&mut self) -> Option<usize> {
+        let k = match (self.a.first(), self.b.first()) {
+            (Some(&x), Some(&y)) => x.min(y),
+            (Some(&x), None) => x,
+            (None, Some(&y)) => y,
+            (None, None) => return None,
+        };
+        if self.a.first() == Some(&k) {
+            self.a = &self.a[1..];
+        }
+        if self.b.first() == Some(&k) {
+            self.b = &self.b[1..];
+        }
+        Some(k as usize)
+    }
 }
 
 /// The first half-kick of v fused with the drift: v += F/m Δt/2, then x += v Δt wrapped into
@@ -71,6 +127,19 @@ pub(super) fn kick_drift(
     count: bool,
     owed: Owed,
 ) -> Drift {
+    // Forces that are zero outside a short list: the kicks visit the list, then one pass
+    // drifts every particle without reading a force (the same state: v + 0 is v).
+    if !count && kick_acting(p, f, dt, owed).is_some() {
+        let (fastest, _) = if domain.is_sheared() {
+            kick_drift_chunks::<true, false, DRIFT>(team, p, f, &[], domain, dt)
+        } else {
+            kick_drift_chunks::<false, false, DRIFT>(team, p, f, &[], domain, dt)
+        };
+        return Drift {
+            gained: 0.0,
+            max_step: fastest.sqrt() * dt,
+        };
+    }
     // Counted jumps come with energy counters, which owe nothing.
     let (fastest, gained) = match (domain.is_sheared(), count, owed) {
         (true, true, owed) => {
@@ -116,6 +185,41 @@ pub(super) enum Owed<'a> {
 const NONE: u8 = 0;
 const KICK: u8 = 1;
 const CORRECTION: u8 = 2;
+/// The kicks are done already: the pass only drifts.
+const DRIFT: u8 = 3;
+
+/// The kicks of [`kick_drift`] on the acting particles only, in the order the fused pass does
+/// them, when the forces involved are zero elsewhere; `None` (nothing done) otherwise.
+fn kick_acting(p: &mut Particles, f: &Forces, dt: f64, owed: Owed) -> Option<()> {
+    let h = 0.5 * dt;
+    let (v, im) = (&mut p.vel, &p.inv_mass);
+    match owed {
+        Owed::Nothing => {
+            for &k in f.acting()? {
+                let k = k as usize;
+                v[k] += f.force[k] * (im[k] * h);
+            }
+        }
+        Owed::Kick => {
+            for &k in f.acting()? {
+                let k = k as usize;
+                let mut w = v[k];
+                w += f.force[k] * (im[k] * h);
+                w += f.force[k] * (im[k] * h);
+                v[k] = w;
+            }
+        }
+        Owed::Correction(f0) => {
+            for k in union(f, f0)? {
+                let mut w = v[k];
+                w += (f.force[k] - f0.force[k]) * (im[k] * h);
+                w += f.force[k] * (im[k] * h);
+                v[k] = w;
+            }
+        }
+    }
+    Some(())
+}
 
 /// The fused kick and drift, one loop per kind of box (`SHEARED`: the sliding boundary shifts
 /// v_x of a crossing particle) and per use of the jumps (`COUNT`: their kinetic energy is
@@ -159,7 +263,9 @@ fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
                 } else if OWED == CORRECTION {
                     v += (fs[k] - f0s[k]) * (ims[k] * h);
                 }
-                v += fs[k] * (ims[k] * h);
+                if OWED != DRIFT {
+                    v += fs[k] * (ims[k] * h);
+                }
                 let s = v.norm_squared();
                 if s > fastest {
                     fastest = s;
@@ -171,10 +277,16 @@ fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
                     if COUNT && jump != 0.0 {
                         gained += ms[k] * jump * (vx + 0.5 * jump);
                     }
+                    // A drift-only pass writes v back only where the boundary changed it.
+                    if OWED != DRIFT || jump != 0.0 {
+                        vs[k] = v;
+                    }
                 } else {
                     domain.wrap(&mut x);
+                    if OWED != DRIFT {
+                        vs[k] = v;
+                    }
                 }
-                vs[k] = v;
                 xs[k] = x;
             }
             (fastest, gained)
@@ -213,24 +325,26 @@ pub(super) fn correct_kick(
 
 /// The translational part of [`correct_kick`].
 pub(super) fn correct_v(team: &Team, p: &mut Particles, new: &Forces, old: &Forces, dt: f64) {
+    let pair = (&new.force[..], &old.force[..]);
     correct(
         team,
         &mut p.vel,
-        &new.force,
-        &old.force,
+        pair,
         &p.inv_mass,
         0.5 * dt,
+        union(new, old),
     );
 }
 
 /// The rotational part of [`correct_kick`]: ω += (τ_new − τ_old)/I Δt/2.
 pub(super) fn correct_omega(team: &Team, p: &mut Particles, new: &Forces, old: &Forces, dt: f64) {
+    let pair = (&new.torque[..], &old.torque[..]);
     correct(
         team,
         &mut p.omega,
-        &new.torque,
-        &old.torque,
+        pair,
         &p.inv_inertia,
         0.5 * dt,
+        union(new, old),
     );
 }

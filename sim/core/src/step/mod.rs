@@ -212,6 +212,7 @@ impl Stepper {
         self.forces = Forces::new(force.len(), split);
         self.forces.force = force;
         self.forces.torque = torque;
+        self.forces.acting = None;
         self.primed = true;
     }
 
@@ -258,6 +259,12 @@ impl Stepper {
         if !self.primed {
             self.prime(world);
         }
+    }
+
+    /// Whether the forces list the particles they act on when those are few, so that the
+    /// kicks visit only them (on by default; the state is the same bit for bit either way).
+    pub fn set_sparse_forces(&mut self, on: bool) {
+        self.kernel.set_sparse(on);
     }
 
     /// Sizes the team to the rayon pool the stepper runs in (a stepper moved into a pool of
@@ -358,11 +365,8 @@ impl Stepper {
         let crossing = drift.gained;
         self.kernel.drifted(drift.max_step);
         if predict {
-            self.old.force.clone_from(&self.forces.force);
             // Without torques ω is never kicked, so the old torques are never read.
-            if torques {
-                self.old.torque.clone_from(&self.forces.torque);
-            }
+            self.old.copy_from(&self.forces, torques);
             integrate::half_kick(&self.team, &mut world.particles, &self.old, dt, torques);
         }
         let t2 = Instant::now();
@@ -476,6 +480,7 @@ impl Stepper {
 
     fn add_body(&mut self, p: &Particles) {
         let Some(g) = self.body else { return };
+        self.forces.acting = None;
         for (f, m) in self.forces.force.iter_mut().zip(&p.mass) {
             *f += g * *m;
         }
@@ -493,6 +498,7 @@ impl Stepper {
             return;
         };
         fl.evaluate(p);
+        self.forces.acting = None;
         let g = fl.acceleration();
         for ((f, d), m) in self.forces.force.iter_mut().zip(fl.drag()).zip(&p.mass) {
             *f += d + g * *m;

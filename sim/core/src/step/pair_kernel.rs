@@ -115,6 +115,9 @@ pub trait PairKernel: Send + Sync {
         out: &mut Forces,
         events: Option<&mut Vec<ContactEvent>>,
     ) -> PairStats;
+    /// Whether the forces list the particles they act on when those are few (on by default;
+    /// the state is the same either way, only the kicks visit fewer particles).
+    fn set_sparse(&mut self, on: bool);
     /// Every particle moved by at most `max_step` [m] since the last evaluation (the drift's
     /// max |v| Δt); the neighbour list skips its skin scan while the summed bound allows.
     fn drifted(&mut self, max_step: f64);
@@ -163,6 +166,13 @@ pub struct Pair<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> {
     now: Vec<bool>,
     /// Per chunk, its pair forces on particles of later chunks (capacity kept across steps).
     spills: Vec<Vec<Spill<T::Torque>>>,
+    /// Per chunk, its particles a pair force acted on (ascending), while they are few.
+    acting: Vec<Vec<u32>>,
+    /// Whether the forces come with the list of the particles they act on when that list is
+    /// short (see [`Forces::acting`]); off, every kick visits every particle.
+    sparse: bool,
+    /// Scratch: the particles of later chunks that spilled forces act on.
+    spilled: Vec<u32>,
     kinds: Vec<[Vec3; 3]>,
     /// Fewer listed pairs than this run the chunks on the calling thread.
     serial_below: usize,
@@ -192,6 +202,8 @@ struct ChunkStats {
     ended: usize,
     /// Largest overlap and its pair index (lowest index among ties).
     worst: (f64, usize),
+    /// A chunk had too many acting particles to list them.
+    crowded: bool,
 }
 
 impl ChunkStats {
@@ -200,6 +212,7 @@ impl ChunkStats {
         began: 0,
         ended: 0,
         worst: (0.0, 0),
+        crowded: false,
     };
 
     fn merge(self, b: Self) -> Self {
@@ -208,6 +221,7 @@ impl ChunkStats {
             began: self.began + b.began,
             ended: self.ended + b.ended,
             worst: worst_of(self.worst, b.worst),
+            crowded: self.crowded || b.crowded,
         }
     }
 }
@@ -225,6 +239,7 @@ struct Span<'a, H, Tq> {
     diag: &'a mut [PairDiag],
     kinds: &'a mut [[Vec3; 3]],
     spills: &'a mut [Vec<Spill<Tq>>],
+    acting: &'a mut [Vec<u32>],
 }
 
 impl<'a, H, Tq> Span<'a, H, Tq> {
@@ -243,6 +258,7 @@ impl<'a, H, Tq> Span<'a, H, Tq> {
         let (da, db) = cut(self.diag, pairs);
         let (ka, kb) = cut(self.kinds, pairs);
         let (sa, sb) = self.spills.split_at_mut(chunks);
+        let (aa, ab) = self.acting.split_at_mut(chunks);
         (
             Span {
                 force: fa,
@@ -253,6 +269,7 @@ impl<'a, H, Tq> Span<'a, H, Tq> {
                 diag: da,
                 kinds: ka,
                 spills: sa,
+                acting: aa,
             },
             Span {
                 force: fb,
@@ -263,6 +280,7 @@ impl<'a, H, Tq> Span<'a, H, Tq> {
                 diag: db,
                 kinds: kb,
                 spills: sb,
+                acting: ab,
             },
         )
     }
@@ -274,6 +292,11 @@ struct Step<'a> {
     domain: &'a PeriodicBox,
     dt: f64,
     chunks: usize,
+    /// The particles the last evaluation's forces acted on, when they were listed: only
+    /// these are non-zero.
+    prev: Option<&'a [u32]>,
+    /// Whether to list the particles acted on.
+    list_acting: bool,
 }
 
 impl Step<'_> {
@@ -363,6 +386,9 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             touching: Vec::new(),
             now: Vec::new(),
             spills: Vec::new(),
+            acting: Vec::new(),
+            sparse: true,
+            spilled: Vec::new(),
             kinds: Vec::new(),
             serial_below: crate::par::TEAM_PAIRS_BELOW,
             diag_on: false,
@@ -584,10 +610,32 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         let (lo, hi) = (st.bound(c), st.bound(c + 1));
         let qa = l.row[lo] as usize;
         let qb = l.row[hi] as usize;
-        s.force.fill(Vec3::zeros());
-        if T::ACTIVE {
-            s.torque.fill(Vec3::zeros());
+        match st.prev {
+            Some(prev) => {
+                let (a, b) = (
+                    prev.partition_point(|&k| (k as usize) < lo),
+                    prev.partition_point(|&k| (k as usize) < hi),
+                );
+                for &k in &prev[a..b] {
+                    s.force[k as usize - lo] = Vec3::zeros();
+                    s.torque[k as usize - lo] = Vec3::zeros();
+                }
+            }
+            None => {
+                s.force.fill(Vec3::zeros());
+                if T::ACTIVE {
+                    s.torque.fill(Vec3::zeros());
+                }
+            }
         }
+        // At most an eighth of the chunk is listed; past that the kicks visit everyone.
+        let acting = &mut s.acting[0];
+        acting.clear();
+        let cap = if st.list_acting {
+            (hi - lo) / 8 + 16
+        } else {
+            0
+        };
         let spill = &mut s.spills[0];
         spill.clear();
         let (kept, next) = (&s.hist[0], &mut s.next[0]);
@@ -623,6 +671,14 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 continue;
             }
             let f = r.f_contact + r.f_cohesion + r.f_friction;
+            if acting.len() + 2 <= cap {
+                acting.push(i as u32);
+                if j < hi {
+                    acting.push(j as u32);
+                }
+            } else {
+                seen.crowded = true;
+            }
             s.force[i - lo] += f;
             if T::ACTIVE {
                 s.torque[i - lo] += r.torque.on(p.radius[i]);
@@ -640,14 +696,26 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 });
             }
         }
+        acting.sort_unstable();
+        acting.dedup();
         seen
     }
 
-    /// Adds the kept-aside pair forces, chunk by chunk in pair order.
-    fn add_spills(&self, p: &Particles, chunks: usize, out: &mut Forces) {
+    /// Adds the kept-aside pair forces, chunk by chunk in pair order, and lists their second
+    /// particles in `spilled` (ascending, each once) when `spilled` is given.
+    fn add_spills(
+        &self,
+        p: &Particles,
+        chunks: usize,
+        out: &mut Forces,
+        mut spilled: Option<&mut Vec<u32>>,
+    ) {
         for sp in &self.spills[..chunks] {
             for s in sp {
                 let j = s.j as usize;
+                if let Some(l) = spilled.as_deref_mut() {
+                    l.push(s.j);
+                }
                 out.force[j] -= s.f;
                 if T::ACTIVE {
                     out.torque[j] += s.torque.on(p.radius[j]);
@@ -722,6 +790,12 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         }
         let chunks = chunk_count(n);
         self.spills.resize_with(chunks, Vec::new);
+        self.acting.resize_with(chunks, Vec::new);
+        // The last evaluation's list, valid for arrays of this size only.
+        let prev = out
+            .acting
+            .take()
+            .filter(|_| out.force.len() == n && out.torque.len() == n);
         self.now.resize(pairs, false);
         let hist = std::mem::take(&mut self.hist);
         let mut next = std::mem::take(&mut self.hist_next);
@@ -729,6 +803,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         let mut now = std::mem::take(&mut self.now);
         let mut diag = std::mem::take(&mut self.diag);
         let mut spills = std::mem::take(&mut self.spills);
+        let mut acting = std::mem::take(&mut self.acting);
         let seen = if n == 0 {
             ChunkStats::NONE
         } else {
@@ -737,6 +812,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
                 domain,
                 dt,
                 chunks,
+                prev: prev.as_deref(),
+                list_acting: self.sparse,
             };
             let span = Span {
                 force: &mut out.force[..n],
@@ -747,6 +824,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
                 diag: &mut diag,
                 kinds: &mut kinds,
                 spills: &mut spills[..chunks],
+                acting: &mut acting[..chunks],
             };
             // A sparse list still zeroes every particle's force: that is a light pass, cut
             // like the others so that each thread writes the forces it reads in its kicks.
@@ -762,7 +840,22 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         self.kinds = kinds;
         self.diag = diag;
         self.spills = spills;
-        self.add_spills(p, chunks, out);
+        self.acting = acting;
+        if self.sparse && !seen.crowded {
+            let mut spilled = std::mem::take(&mut self.spilled);
+            spilled.clear();
+            self.add_spills(p, chunks, out, Some(&mut spilled));
+            spilled.sort_unstable();
+            spilled.dedup();
+            let mut list = prev.unwrap_or_default();
+            list.clear();
+            merge_into(&mut list, self.acting[..chunks].iter().flatten(), &spilled);
+            out.acting = (list.len() <= n / 8 + 16).then_some(list);
+            self.spilled = spilled;
+        } else {
+            self.add_spills(p, chunks, out, None);
+            out.acting = None;
+        }
         if split {
             self.list.build_transposed();
             self.gather_kinds(out);
@@ -797,6 +890,10 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         }
         self.now = std::mem::replace(&mut self.touching, now);
         stats
+    }
+
+    fn set_sparse(&mut self, on: bool) {
+        self.sparse = on;
     }
 
     fn drifted(&mut self, max_step: f64) {
@@ -846,6 +943,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
                 .sum::<usize>()
             + self.kinds.capacity() * size_of::<[Vec3; 3]>()
             + self.diag.capacity() * size_of::<PairDiag>()
+            + (self.acting.iter().map(Vec::capacity).sum::<usize>() + self.spilled.capacity())
+                * size_of::<u32>()
     }
 
     fn torques(&self) -> bool {
@@ -907,6 +1006,19 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         }
         self.store_history(p.len(), &by_pair);
     }
+}
+
+/// Appends to `out` the ascending union (each once) of the ascending `a` and `b`.
+fn merge_into<'a>(out: &mut Vec<u32>, a: impl Iterator<Item = &'a u32>, b: &[u32]) {
+    let mut b = b.iter().copied().peekable();
+    for &x in a {
+        while let Some(y) = b.next_if(|&y| y < x) {
+            out.push(y);
+        }
+        b.next_if_eq(&x);
+        out.push(x);
+    }
+    out.extend(b);
 }
 
 fn worst_of(a: (f64, usize), b: (f64, usize)) -> (f64, usize) {
