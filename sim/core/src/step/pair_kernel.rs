@@ -629,16 +629,20 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             }
         }
         // At most an eighth of the chunk is listed; past that the kicks visit everyone.
-        let acting = &mut s.acting[0];
+        // The growing lists are moved out for the loop: their headers sit side by side in the
+        // per-chunk arrays, and a push by one thread would otherwise keep taking the cache line
+        // from the thread next door (in 2-thread dense shear the halves of the pair loop each
+        // took 80 % of the whole one's time).
+        let mut acting = std::mem::take(&mut s.acting[0]);
         acting.clear();
         let cap = if st.list_acting {
             (hi - lo) / 8 + 16
         } else {
             0
         };
-        let spill = &mut s.spills[0];
+        let mut spill = std::mem::take(&mut s.spills[0]);
         spill.clear();
-        let (kept, next) = (&s.hist[0], &mut s.next[0]);
+        let (kept, mut next) = (&s.hist[0], std::mem::take(&mut s.next[0]));
         next.clear();
         let mut at = 0;
         let mut seen = ChunkStats::NONE;
@@ -649,7 +653,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             let was = self.touching[q];
             let prev = kept.get(at).filter(|_| T::ACTIVE && was);
             at += was as usize;
-            let r = self.pair(st, i, j, prev, next);
+            let r = self.pair(st, i, j, prev, &mut next);
             if !s.diag.is_empty() {
                 s.diag[k] = r.diag();
             }
@@ -698,6 +702,9 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         }
         acting.sort_unstable();
         acting.dedup();
+        s.acting[0] = acting;
+        s.spills[0] = spill;
+        s.next[0] = next;
         seen
     }
 
