@@ -2,6 +2,9 @@
 //! particles they act on, and the kicks and the force zeroing visit only those. The state must
 //! be the one of kicks over every particle, bit for bit.
 
+mod common;
+
+use common::assert_same_state;
 use grains_core::scene::Scene;
 use grains_core::step::World;
 
@@ -41,13 +44,6 @@ fn both(text: &str, total: u64, k: u64) -> (World, World, u64) {
     (listed.world, full.world, sparse)
 }
 
-fn assert_same(a: &World, b: &World, what: &str) {
-    assert_eq!(a.step, b.step, "{what}");
-    assert_eq!(a.particles.pos, b.particles.pos, "{what}: positions");
-    assert_eq!(a.particles.vel, b.particles.vel, "{what}: velocities");
-    assert_eq!(a.particles.omega, b.particles.omega, "{what}: spins");
-}
-
 #[test]
 fn listed_forces_give_the_state_of_kicks_over_every_particle_bit_for_bit() {
     // A colliding gas with either dashpot velocity (the predicted one also copies the old
@@ -69,7 +65,7 @@ fn listed_forces_give_the_state_of_kicks_over_every_particle_bit_for_bit() {
     ] {
         for k in [1, 64] {
             let (listed, full, sparse) = both(&text, total, k);
-            assert_same(&listed, &full, &format!("{name}, calls of {k}"));
+            assert_same_state(&listed, &full, &format!("{name}, calls of {k}"));
             let calls = total.div_ceil(k);
             assert!(
                 2 * sparse > calls,
@@ -90,7 +86,7 @@ fn a_dense_packing_kicks_every_particle() {
          [time]\ndt = 1e-4\nsteps = 1\nskin = 0.2\n"
     );
     let (listed, full, sparse) = both(&text, 3000, 100);
-    assert_same(&listed, &full, "dense shear");
+    assert_same_state(&listed, &full, "dense shear");
     assert!(
         sparse < 10,
         "a dense packing listed its acting particles in {sparse} of 30 calls"

@@ -1,6 +1,9 @@
 //! `Stepper::steps` carries the second half-kick of v into the next step's kick and drift where
 //! nothing reads the full-step velocities; the result must be the per-step one bit for bit.
 
+mod common;
+
+use common::assert_same_state;
 use grains_core::scene::Scene;
 use grains_core::step::World;
 
@@ -44,14 +47,6 @@ fn both(text: &str, total: u64, k: u64) -> (World, World, u64) {
     (one.world, many.world, many.stepper.timers().carried)
 }
 
-fn assert_same(a: &World, b: &World, what: &str) {
-    assert_eq!(a.step, b.step, "{what}");
-    assert_eq!(a.time, b.time, "{what}");
-    assert_eq!(a.particles.pos, b.particles.pos, "{what}: positions");
-    assert_eq!(a.particles.vel, b.particles.vel, "{what}: velocities");
-    assert_eq!(a.particles.omega, b.particles.omega, "{what}: spins");
-}
-
 #[test]
 fn carried_kicks_give_the_per_step_state_bit_for_bit() {
     // A colliding gas (frictionless) and a frictional Lees-Edwards shear (torques, sliding
@@ -69,7 +64,7 @@ fn carried_kicks_give_the_per_step_state_bit_for_bit() {
     ] {
         for k in [7, 64] {
             let (one, many, carried) = both(&text, total, k);
-            assert_same(&one, &many, &format!("{name}, calls of {k}"));
+            assert_same_state(&one, &many, &format!("{name}, calls of {k}"));
             // Kicks are carried except at the last step of a call and at the guard's scans.
             let calls = total.div_ceil(k);
             assert!(
@@ -104,7 +99,7 @@ fn an_unstable_step_inside_a_call_reports_the_per_step_state() {
             .find_map(|_| many.stepper.steps(&mut many.world, 64, &mut ()).err())
             .expect("the guard stops the run in calls");
         assert_eq!(e1.step, e2.step, "bound {bound}, {dashpot}");
-        assert_same(
+        assert_same_state(
             &one.world,
             &many.world,
             &format!("bound {bound}, {dashpot}"),

@@ -104,3 +104,37 @@ impl Forces {
             })
     }
 }
+
+/// The ascending union (each once) of two ascending runs of particle indices: the particles
+/// either of two sparse force sets acts on.
+pub(crate) fn ascending_union<A, B>(a: A, b: B) -> impl Iterator<Item = u32>
+where
+    A: IntoIterator<Item = u32>,
+    B: IntoIterator<Item = u32>,
+{
+    let (mut a, mut b) = (a.into_iter().peekable(), b.into_iter().peekable());
+    std::iter::from_fn(move || {
+        let k = match (a.peek(), b.peek()) {
+            (Some(&x), Some(&y)) => x.min(y),
+            (Some(&x), None) => x,
+            (None, Some(&y)) => y,
+            (None, None) => return None,
+        };
+        a.next_if_eq(&k);
+        b.next_if_eq(&k);
+        Some(k)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_union_of_two_ascending_runs_is_ascending_and_holds_each_once() {
+        let u: Vec<u32> = ascending_union([1, 4, 5, 9], [0, 4, 6, 9, 12]).collect();
+        assert_eq!(u, [0, 1, 4, 5, 6, 9, 12]);
+        assert_eq!(ascending_union([], [3]).collect::<Vec<_>>(), [3]);
+        assert_eq!(ascending_union([2], []).collect::<Vec<_>>(), [2]);
+    }
+}

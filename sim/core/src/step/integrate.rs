@@ -1,6 +1,6 @@
 //! Velocity-Verlet kicks and drift (ch2 §6: the LAMMPS integrator all thesis data refer to).
 
-use super::forces::Forces;
+use super::forces::{ascending_union, Forces};
 use crate::domain::PeriodicBox;
 use crate::par::{light_parts, pieces, Team};
 use crate::state::{Particles, Vec3};
@@ -46,7 +46,7 @@ fn correct(
     (f, f0): (&[Vec3], &[Vec3]),
     inv_m: &[f64],
     h: f64,
-    acting: Option<Union>,
+    acting: Option<impl Iterator<Item = usize>>,
 ) {
     if let Some(list) = acting {
         for k in list {
@@ -74,36 +74,9 @@ pub(super) fn kick_omega(team: &Team, p: &mut Particles, f: &Forces, h: f64) {
 
 /// The particles that the force sets `a` and `b` act on, ascending and each once, or `None`
 /// when either may act on any particle.
-fn union<'a>(a: &'a Forces, b: &'a Forces) -> Option<Union<'a>> {
-    Some(Union {
-        a: a.acting()?,
-        b: b.acting()?,
-    })
-}
-
-/// Merge of two ascending lists of particles (see [`union`]).
-struct Union<'a> {
-    a: &'a [u32],
-    b: &'a [u32],
-}
-
-impl Iterator for Union<'_> {
-    type Item = usize;
-    fn next(&mut self) -> Option<usize> {
-        let k = match (self.a.first(), self.b.first()) {
-            (Some(&x), Some(&y)) => x.min(y),
-            (Some(&x), None) => x,
-            (None, Some(&y)) => y,
-            (None, None) => return None,
-        };
-        if self.a.first() == Some(&k) {
-            self.a = &self.a[1..];
-        }
-        if self.b.first() == Some(&k) {
-            self.b = &self.b[1..];
-        }
-        Some(k as usize)
-    }
+fn union<'a>(a: &'a Forces, b: &'a Forces) -> Option<impl Iterator<Item = usize> + 'a> {
+    let (a, b) = (a.acting()?, b.acting()?);
+    Some(ascending_union(a.iter().copied(), b.iter().copied()).map(|k| k as usize))
 }
 
 /// The first half-kick of v fused with the drift: v += F/m Δt/2, then x += v Δt wrapped into

@@ -7,7 +7,7 @@
 //! chunk. The sum order never depends on the thread count, so runs are bit-identical for any
 //! number of threads.
 
-use super::forces::Forces;
+use super::forces::{ascending_union, Forces};
 use crate::domain::PeriodicBox;
 use crate::effects::{CohesionLaw, NormalLaw, PairGeom, Resolved, TangentialLaw, TorquePair};
 use crate::neighbours::{VerletList, NO_PAIR};
@@ -856,7 +856,9 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
             spilled.dedup();
             let mut list = prev.unwrap_or_default();
             list.clear();
-            merge_into(&mut list, self.acting[..chunks].iter().flatten(), &spilled);
+            // The chunks' lists are ascending one after the other.
+            let own = self.acting[..chunks].iter().flatten().copied();
+            list.extend(ascending_union(own, spilled.iter().copied()));
             out.acting = (list.len() <= n / 8 + 16).then_some(list);
             self.spilled = spilled;
         } else {
@@ -1013,19 +1015,6 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         }
         self.store_history(p.len(), &by_pair);
     }
-}
-
-/// Appends to `out` the ascending union (each once) of the ascending `a` and `b`.
-fn merge_into<'a>(out: &mut Vec<u32>, a: impl Iterator<Item = &'a u32>, b: &[u32]) {
-    let mut b = b.iter().copied().peekable();
-    for &x in a {
-        while let Some(y) = b.next_if(|&y| y < x) {
-            out.push(y);
-        }
-        b.next_if_eq(&x);
-        out.push(x);
-    }
-    out.extend(b);
 }
 
 fn worst_of(a: (f64, usize), b: (f64, usize)) -> (f64, usize) {
