@@ -48,6 +48,8 @@ unsafe impl Sync for Shared {}
 /// The caller's thread and `parts - 1` members.
 pub struct Team {
     parts: usize,
+    /// The size asked for (more than `parts` when the system refused a member).
+    requested: usize,
     shared: Arc<Shared>,
     members: Vec<JoinHandle<()>>,
 }
@@ -103,6 +105,7 @@ impl Team {
         // A member the system refused to start shrinks the team, never the work.
         Self {
             parts: members.len() + 1,
+            requested: parts,
             shared,
             members,
         }
@@ -111,6 +114,11 @@ impl Team {
     /// Threads in the team.
     pub fn parts(&self) -> usize {
         self.parts
+    }
+
+    /// The size the team was made for (its threads, unless the system refused some).
+    pub fn requested(&self) -> usize {
+        self.requested
     }
 
     /// Runs `f(k)` for every part k and returns when all are done; a panic in any part is

@@ -271,7 +271,9 @@ impl Stepper {
     /// another size follows it).
     fn fit_team(&mut self) {
         let want = rayon::current_num_threads().min(crate::par::MAX_PARTS);
-        if self.team.parts() != want {
+        // Compared with the size asked for, so that a refused member is not asked for again
+        // at every step.
+        if self.team.requested() != want {
             self.team = Team::new(want);
         }
     }
