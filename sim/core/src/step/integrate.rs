@@ -102,45 +102,45 @@ pub(super) fn kick_drift(
 ) -> Drift {
     // Forces that are zero outside a short list: the kicks visit the list, then one pass
     // drifts every particle without reading a force (the same state: v + 0 is v).
-    if !count && kick_acting(p, f, dt, owed).is_some() {
-        let (fastest, _) = if domain.is_sheared() {
-            kick_drift_chunks::<true, false, DRIFT>(team, p, f, &[], domain, dt)
-        } else {
-            kick_drift_chunks::<false, false, DRIFT>(team, p, f, &[], domain, dt)
-        };
-        return Drift {
-            gained: 0.0,
-            max_step: fastest.sqrt() * dt,
-        };
-    }
+    let pass = if !count && kick_acting(p, f, dt, owed).is_some() {
+        None
+    } else {
+        Some(owed)
+    };
     // Counted jumps come with energy counters, which owe nothing.
-    let (fastest, gained) = match (domain.is_sheared(), count, owed) {
-        (true, true, owed) => {
+    let (fastest, gained) = match (domain.is_sheared(), count) {
+        (true, true) => {
             debug_assert!(matches!(owed, Owed::Nothing), "counted steps owe nothing");
             kick_drift_chunks::<true, true, NONE>(team, p, f, &[], domain, dt)
         }
-        (true, false, Owed::Nothing) => {
-            kick_drift_chunks::<true, false, NONE>(team, p, f, &[], domain, dt)
-        }
-        (true, false, Owed::Kick) => {
-            kick_drift_chunks::<true, false, KICK>(team, p, f, &[], domain, dt)
-        }
-        (true, false, Owed::Correction(f0)) => {
-            kick_drift_chunks::<true, false, CORRECTION>(team, p, f, &f0.force, domain, dt)
-        }
-        (false, _, Owed::Nothing) => {
-            kick_drift_chunks::<false, false, NONE>(team, p, f, &[], domain, dt)
-        }
-        (false, _, Owed::Kick) => {
-            kick_drift_chunks::<false, false, KICK>(team, p, f, &[], domain, dt)
-        }
-        (false, _, Owed::Correction(f0)) => {
-            kick_drift_chunks::<false, false, CORRECTION>(team, p, f, &f0.force, domain, dt)
-        }
+        (true, false) => uncounted::<true>(team, p, f, domain, dt, pass),
+        (false, _) => uncounted::<false>(team, p, f, domain, dt, pass),
     };
     Drift {
         gained,
         max_step: fastest.sqrt() * dt,
+    }
+}
+
+/// The uncounted pass for one kind of box, by what it owes (`None`: the kicks are done, it
+/// only drifts).
+fn uncounted<const SHEARED: bool>(
+    team: &Team,
+    p: &mut Particles,
+    f: &Forces,
+    domain: &PeriodicBox,
+    dt: f64,
+    pass: Option<Owed>,
+) -> (f64, f64) {
+    match pass {
+        None => kick_drift_chunks::<SHEARED, false, DRIFT>(team, p, f, &[], domain, dt),
+        Some(Owed::Nothing) => {
+            kick_drift_chunks::<SHEARED, false, NONE>(team, p, f, &[], domain, dt)
+        }
+        Some(Owed::Kick) => kick_drift_chunks::<SHEARED, false, KICK>(team, p, f, &[], domain, dt),
+        Some(Owed::Correction(f0)) => {
+            kick_drift_chunks::<SHEARED, false, CORRECTION>(team, p, f, &f0.force, domain, dt)
+        }
     }
 }
 
