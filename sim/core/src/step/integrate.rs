@@ -102,7 +102,7 @@ pub(super) fn kick_drift(
 ) -> Drift {
     // Forces that are zero outside a short list: the kicks visit the list, then one pass
     // drifts every particle without reading a force (the same state: v + 0 is v).
-    let pass = if !count && kick_acting(p, f, dt, owed).is_some() {
+    let pass = if !count && kick_acting(team, p, f, dt, owed).is_some() {
         None
     } else {
         Some(owed)
@@ -162,35 +162,21 @@ const CORRECTION: u8 = 2;
 const DRIFT: u8 = 3;
 
 /// The kicks of [`kick_drift`] on the acting particles only, in the order the fused pass does
-/// them, when the forces involved are zero elsewhere; `None` (nothing done) otherwise.
-fn kick_acting(p: &mut Particles, f: &Forces, dt: f64, owed: Owed) -> Option<()> {
+/// them (the owed kick or correction, then this step's kick), when the forces involved are
+/// zero elsewhere; `None` (nothing done) otherwise.
+fn kick_acting(team: &Team, p: &mut Particles, f: &Forces, dt: f64, owed: Owed) -> Option<()> {
     let h = 0.5 * dt;
-    let (v, im) = (&mut p.vel, &p.inv_mass);
+    let list = f.acting()?;
     match owed {
-        Owed::Nothing => {
-            for &k in f.acting()? {
-                let k = k as usize;
-                v[k] += f.force[k] * (im[k] * h);
-            }
-        }
-        Owed::Kick => {
-            for &k in f.acting()? {
-                let k = k as usize;
-                let mut w = v[k];
-                w += f.force[k] * (im[k] * h);
-                w += f.force[k] * (im[k] * h);
-                v[k] = w;
-            }
-        }
+        Owed::Nothing => {}
+        Owed::Kick => kick(team, &mut p.vel, &f.force, &p.inv_mass, h, Some(list)),
+        // Returns before anything is kicked when the old forces are not listed.
         Owed::Correction(f0) => {
-            for k in union(f, f0)? {
-                let mut w = v[k];
-                w += (f.force[k] - f0.force[k]) * (im[k] * h);
-                w += f.force[k] * (im[k] * h);
-                v[k] = w;
-            }
+            let pair = (&f.force[..], &f0.force[..]);
+            correct(team, &mut p.vel, pair, &p.inv_mass, h, Some(union(f, f0)?));
         }
     }
+    kick(team, &mut p.vel, &f.force, &p.inv_mass, h, Some(list));
     Some(())
 }
 
