@@ -130,6 +130,14 @@ pub struct BenchArgs {
     /// Thread (grains) and MPI rank (peers) counts to measure, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "1,2")]
     pub threads_list: Vec<usize>,
+    /// Start every code from the particles in a random order (after the warm-up), as a long
+    /// run leaves them: neighbours far apart in memory until a code sorts them.
+    #[arg(long)]
+    pub scramble: bool,
+    /// grains' `[time] sort_every`: steps between reorders of the particles into cell order,
+    /// 0 = never (default: the scene's, every 1000 steps from 4,096 particles, as LAMMPS sorts).
+    #[arg(long)]
+    pub sort_every: Option<u64>,
     /// Where the peers' inputs and logs go.
     #[arg(long, default_value = "bench")]
     pub work_dir: PathBuf,

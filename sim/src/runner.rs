@@ -334,13 +334,15 @@ pub fn run(b: &mut Built, out: &mut Outlet<'_>, o: &RunOptions) -> anyhow::Resul
     );
     let share = |d: Duration| 100.0 * d.as_secs_f64() / tm.total().as_secs_f64().max(1e-12);
     println!(
-        "wall {secs:.3} s, {:.3e} particle-steps/s, {} list rebuilds; stage shares: kick+drift {:.1}% forces {:.1}% kick2 {:.1}% guard+events {:.1}%",
+        "wall {secs:.3} s, {:.3e} particle-steps/s, {} list rebuilds, {} sorts into cell order; stage shares: kick+drift {:.1}% forces {:.1}% kick2 {:.1}% guard+events {:.1}% sort {:.1}%",
         n * (b.world.step - step0) as f64 / secs.max(1e-12),
         tm.rebuilds,
+        tm.sorts,
         share(tm.kick_drift),
         share(tm.forces),
         share(tm.kick2),
-        share(tm.guard)
+        share(tm.guard),
+        share(tm.sort)
     );
     for (s, c) in out.counts() {
         tracing::debug!(stream = %s, messages = c, "published");

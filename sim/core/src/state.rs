@@ -148,11 +148,12 @@ impl Particles {
         mass_weighted_temperature(&self.vel, &self.mass)
     }
 
-    /// Reorders every column by `perm` (new index k holds old particle `perm[k]`).
-    pub fn permute(&mut self, perm: &[usize]) {
-        fn apply<T: Copy>(v: &mut Vec<T>, perm: &[usize]) {
+    /// Reorders every column by `perm` (new index k holds old particle `perm[k]`); `perm` is a
+    /// permutation of `0..len()`.
+    pub fn permute(&mut self, perm: &[u32]) {
+        fn apply<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
             let old = std::mem::take(v);
-            v.extend(perm.iter().map(|&k| old[k]));
+            v.extend(perm.iter().map(|&k| old[k as usize]));
         }
         apply(&mut self.id, perm);
         apply(&mut self.species, perm);

@@ -59,10 +59,14 @@ fn gamma_n(a: &BenchArgs) -> anyhow::Result<f64> {
     }
 }
 
-fn common_keys(steps: u64, gamma_n: f64) -> String {
+fn common_keys(a: &BenchArgs, gamma_n: f64) -> String {
+    let sort = a
+        .sort_every
+        .map_or(String::new(), |k| format!("sort_every = {k}\n"));
     format!(
         "[effects.contact]\nmodel = \"lsd\"\nstiffness = {K_N:?}\ndamping = {b:?}\n\
-         [time]\ndt = {DT:?}\nsteps = {steps}\nskin = {SKIN:?}\ndashpot_velocity = \"half_step\"\n",
+         [time]\ndt = {DT:?}\nsteps = {steps}\nskin = {SKIN:?}\ndashpot_velocity = \"half_step\"\n{sort}",
+        steps = a.steps,
         // LAMMPS' γ_n multiplies the reduced mass (m/2 for equal spheres); grains' damping is b_n.
         b = M_R * gamma_n,
     )
@@ -95,7 +99,7 @@ fn dilute(a: &BenchArgs, gamma_n: f64) -> Case {
          [particles]\ncount = {n}\ndiameter = 1.0\nmass = 1.0\n\
          [initial]\nplacement = \"lattice\"\ntemperature = 1.0\n{c}",
         n = a.n_side.pow(3),
-        c = common_keys(a.steps, gamma_n),
+        c = common_keys(a, gamma_n),
     );
     Case {
         rate: 0.0,
@@ -140,7 +144,7 @@ fn shear(a: &BenchArgs, gamma_n: f64) -> anyhow::Result<Case> {
         // (a start at (γ̇ d)² deforms the lattice affinely to 10 % overlaps by strain 0.25 at
         // N = 2e4); the flow cools to its steady ≈ 0.35 (γ̇ d)² within the warm-up.
         t0 = 25.0 * rate * rate,
-        c = common_keys(a.steps, gamma_n),
+        c = common_keys(a, gamma_n),
     );
     Ok(Case {
         rate,
@@ -167,6 +171,18 @@ fn build(text: &str) -> anyhow::Result<grains_core::scene::Built> {
         .map_err(|e| anyhow::anyhow!("{e}"))?
         .build()
         .map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// Puts the particles in a random order (a fixed seed: every code gets the same one).
+fn scramble(p: &mut grains_core::state::Particles) {
+    let mut rng = grains_core::rng::Rng::new(5);
+    let mut perm: Vec<u32> = (0..p.len() as u32).collect();
+    // Fisher-Yates.
+    for k in (1..perm.len()).rev() {
+        let j = ((rng.uniform() * (k + 1) as f64) as usize).min(k);
+        perm.swap(k, j);
+    }
+    p.permute(&perm);
 }
 
 /// Temperature per mass, Σ m |v' − ⟨v'⟩|² / (3 M), with v' the peculiar velocity when sheared.
@@ -247,7 +263,10 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
             temperature(&built.world) / (case.rate * case.rate)
         );
     }
-    let start = built.world.clone();
+    let mut start = built.world.clone();
+    if a.scramble {
+        scramble(&mut start.particles);
+    }
     if let Some(sh) = case.peer.shear.as_mut() {
         let mut d = start.domain;
         d.set_time(start.time);
@@ -311,14 +330,16 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
         let share =
             |d: std::time::Duration| 100.0 * d.as_secs_f64() / tm.total().as_secs_f64().max(1e-12);
         println!(
-            "grains, {threads} thread(s): {:.3} s, {:.3e} particle-steps/s; kick+drift {:.1}% forces {:.1}% kick2 {:.1}% guard {:.1}%, {} list rebuilds, {} second half-kicks carried",
+            "grains, {threads} thread(s): {:.3} s, {:.3e} particle-steps/s; kick+drift {:.1}% forces {:.1}% kick2 {:.1}% guard {:.1}% sort {:.1}%, {} list rebuilds, {} sorts into cell order, {} second half-kicks carried",
             secs,
             n as f64 * s.steps as f64 / secs,
             share(tm.kick_drift),
             share(tm.forces),
             share(tm.kick2),
             share(tm.guard),
+            share(tm.sort),
             tm.rebuilds,
+            tm.sorts,
             tm.carried
         );
         if threads == a.threads_list[0] {

@@ -286,6 +286,9 @@ pub trait TangentialLaw: Effect + Send + Sync {
     fn history_to_array(h: &Self::History) -> [f64; 3];
     /// History from three numbers, for checkpoints.
     fn history_from_array(a: [f64; 3]) -> Self::History;
+    /// The same contact's history with the roles of i and j exchanged (a reorder of the
+    /// particles can list the pair the other way round).
+    fn history_swapped(h: &Self::History) -> Self::History;
 }
 
 /// Torques a pair puts on its two particles; `()` stores nothing.
@@ -379,6 +382,7 @@ impl TangentialLaw for () {
         [0.0; 3]
     }
     fn history_from_array(_: [f64; 3]) {}
+    fn history_swapped(_: &()) {}
 }
 
 impl BodyLaw for () {

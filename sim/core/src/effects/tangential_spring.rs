@@ -172,4 +172,9 @@ impl TangentialLaw for TangentialSpring {
             u: Vec3::new(a[0], a[1], a[2]),
         }
     }
+
+    fn history_swapped(h: &Spring) -> Spring {
+        // u_t is the displacement of i's contact point relative to j's: seen from j it is −u_t.
+        Spring { u: -h.u }
+    }
 }

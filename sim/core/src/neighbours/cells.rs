@@ -71,6 +71,11 @@ impl CellGrid {
         }
     }
 
+    /// The particles cell by cell (cells numbered x fastest), each cell's in index order.
+    pub fn into_members(self) -> Vec<u32> {
+        self.members
+    }
+
     /// Calls `f(j)` for every particle in the cells around particle `i`'s cell, each cell once.
     pub fn for_each_near(&self, i: usize, f: impl FnMut(u32)) {
         if self.sheared {

@@ -168,6 +168,54 @@ impl VerletList {
         d2 > lim
     }
 
+    /// Follows a reorder of the particles, `new_of[k]` the new index of old particle k: the same
+    /// pairs, renamed, in list order again (a pair whose particles swapped order is listed the
+    /// other way round), and the positions of the last build moved with their particles, so
+    /// that the skin test goes on as if nothing had happened. Returns, for each pair in the new
+    /// order, its index in the old list and whether its particles swapped. O(pairs), no search.
+    pub fn permute(&mut self, new_of: &[u32]) -> Vec<(u32, bool)> {
+        let n = new_of.len();
+        let mut row = vec![0u32; n + 1];
+        for (i, j) in self.pairs() {
+            let (a, b) = (new_of[i as usize], new_of[j as usize]);
+            row[a.min(b) as usize + 1] += 1;
+        }
+        for k in 0..n {
+            row[k + 1] += row[k];
+        }
+        // (second particle, old pair, swapped) per new pair, rows filled by counting sort.
+        let mut fill = row.clone();
+        let mut slot = vec![(0u32, 0u32, false); self.len()];
+        for (q, (i, j)) in self.pairs().enumerate() {
+            let (a, b) = (new_of[i as usize], new_of[j as usize]);
+            let (lo, hi) = (a.min(b), a.max(b));
+            slot[fill[lo as usize] as usize] = (hi, q as u32, a > b);
+            fill[lo as usize] += 1;
+        }
+        for i in 0..n {
+            slot[row[i] as usize..row[i + 1] as usize].sort_unstable_by_key(|e| e.0);
+        }
+        self.pi.clear();
+        self.pj.clear();
+        for i in 0..n {
+            for e in &slot[row[i] as usize..row[i + 1] as usize] {
+                self.pi.push(i as u32);
+                self.pj.push(e.0);
+            }
+        }
+        self.row = row;
+        self.rev.clear();
+        self.rev_start.clear();
+        if self.pos_at_build.len() == n {
+            let old = std::mem::take(&mut self.pos_at_build);
+            self.pos_at_build = vec![Vec3::zeros(); n];
+            for (k, x) in old.into_iter().enumerate() {
+                self.pos_at_build[new_of[k] as usize] = x;
+            }
+        }
+        slot.into_iter().map(|(_, q, s)| (q, s)).collect()
+    }
+
     /// Builds the transposed index of the current list, if it is not built yet: by counting
     /// sort, deterministic, ascending pair order per particle.
     pub fn build_transposed(&mut self) {
@@ -312,6 +360,51 @@ mod tests {
             }
         }
         v
+    }
+
+    #[test]
+    fn a_permuted_list_is_the_list_of_the_permuted_particles() {
+        let mut rnd = uniform(77);
+        let (l, n) = (6.0, 300usize);
+        let domain = PeriodicBox::cube(l).unwrap();
+        let pos: Vec<Vec3> = (0..n)
+            .map(|_| Vec3::new(rnd() * l, rnd() * l, rnd() * l))
+            .collect();
+        let radius: Vec<f64> = (0..n).map(|_| 0.3 + 0.2 * rnd()).collect();
+        let mut vl = VerletList::new(0.1, 0.2);
+        vl.build(&Team::default(), &pos, &radius, &domain);
+        let old: Vec<(u32, u32)> = vl.pairs().collect();
+        // A random permutation: perm[k] is the old particle at place k.
+        let mut perm: Vec<u32> = (0..n as u32).collect();
+        for k in (1..n).rev() {
+            perm.swap(k, ((rnd() * (k + 1) as f64) as usize).min(k));
+        }
+        let mut new_of = vec![0u32; n];
+        for (k, &o) in perm.iter().enumerate() {
+            new_of[o as usize] = k as u32;
+        }
+        let map = vl.permute(&new_of);
+        let pos2: Vec<Vec3> = perm.iter().map(|&o| pos[o as usize]).collect();
+        let rad2: Vec<f64> = perm.iter().map(|&o| radius[o as usize]).collect();
+        let mut fresh = VerletList::new(0.1, 0.2);
+        fresh.build(&Team::default(), &pos2, &rad2, &domain);
+        assert_eq!(vl.pi, fresh.pi);
+        assert_eq!(vl.pj, fresh.pj);
+        assert_eq!(vl.row, fresh.row);
+        assert_eq!(vl.pos_at_build, fresh.pos_at_build);
+        let mut swaps = 0;
+        for (q, (&(o, swapped), (i, j))) in map.iter().zip(vl.pairs()).enumerate() {
+            let (a, b) = old[o as usize];
+            let (a, b) = (new_of[a as usize], new_of[b as usize]);
+            assert_eq!((a.min(b), a.max(b)), (i, j), "pair {q}");
+            assert_eq!(swapped, a > b, "pair {q}");
+            swaps += swapped as usize;
+        }
+        assert!(
+            swaps > 0 && swaps < map.len(),
+            "{swaps} of {} swapped",
+            map.len()
+        );
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Turning a parsed scene into a world and a stepper, resolving every parameter once.
 
 use super::error::SceneError;
+use super::file::TimeSpec;
 use super::groups::Groups;
 use super::Scene;
 use crate::domain::PeriodicBox;
@@ -98,6 +99,10 @@ impl Built {
 
 /// Radius, mass and species index per particle.
 type ParticleTable = (Vec<f64>, Vec<f64>, Vec<u32>);
+
+/// Particle count from which a scene reorders its particles into cell order by default: below
+/// it the step's data fits in the L2 cache and the order did not matter (README "Performance").
+pub const SORT_FROM: usize = 4096;
 
 const SLOTS: [&str; 5] = ["contact", "cohesion", "friction", "gravity", "fluid"];
 
@@ -533,6 +538,14 @@ impl Scene {
             stepper.set_fluid(r.effect);
         }
         stepper.set_dashpot_velocity(time.dashpot_velocity.unwrap_or_default());
+        let sort_every = self.sort_every(time, world.particles.len())?;
+        stepper.set_sort_every(sort_every);
+        table.rows.push(Resolved::new(
+            "sort_every",
+            sort_every as f64,
+            "steps",
+            "neighbour order",
+        ));
         if stress {
             stepper.set_diagnostics(true);
         }
@@ -560,6 +573,23 @@ impl Scene {
             forces,
             fluid_every,
         })
+    }
+
+    /// Steps between reorders into cell order: `[time] sort_every`, by default every 1000 steps
+    /// (LAMMPS' default) from [`SORT_FROM`] particles and never below, nor with a fluid effect,
+    /// whose per-particle coupling state keeps the particles' order.
+    fn sort_every(&self, time: &TimeSpec, n: usize) -> Result<u64, SceneError> {
+        let fluid = self.file.effects.contains_key("fluid");
+        match time.sort_every {
+            Some(k) if k > 0 && fluid => Err(self.err(
+                "time",
+                Some("sort_every"),
+                format!("{k}: a scene with [effects.fluid] keeps the particles' order; allowed: 0"),
+            )),
+            Some(k) => Ok(k),
+            None if n >= SORT_FROM && !fluid => Ok(1000),
+            None => Ok(0),
+        }
     }
 
     fn at_least(

@@ -50,6 +50,31 @@ impl Forces {
         }
     }
 
+    /// Reorders the per-particle forces like [`crate::state::Particles::permute`] (new index k
+    /// holds old particle `perm[k]`); the acting list becomes "any particle".
+    pub fn permute(&mut self, perm: &[u32]) {
+        fn apply(v: &mut Vec<Vec3>, perm: &[u32]) {
+            if v.len() == perm.len() {
+                let old = std::mem::take(v);
+                v.extend(perm.iter().map(|&k| old[k as usize]));
+            }
+        }
+        apply(&mut self.force, perm);
+        apply(&mut self.torque, perm);
+        if let Some(k) = self.by_kind.as_mut() {
+            for v in [
+                &mut k.contact,
+                &mut k.cohesion,
+                &mut k.friction,
+                &mut k.body,
+                &mut k.hydro,
+            ] {
+                apply(v, perm);
+            }
+        }
+        self.acting = None;
+    }
+
     /// The particles that may carry a force: all (`None`), or the ascending list.
     pub fn acting(&self) -> Option<&[u32]> {
         self.acting.as_deref()

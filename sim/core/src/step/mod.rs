@@ -94,6 +94,8 @@ pub struct Stepper {
     /// The last step's second half-kick of v (with the predicted dashpot: its correction) is
     /// still owed (inside [`Stepper::steps`] only).
     owed: bool,
+    /// Steps between reorders of the particles into cell order (0: never).
+    sort_every: u64,
 }
 
 impl Stepper {
@@ -120,7 +122,54 @@ impl Stepper {
             fluid: None,
             team: Team::default(),
             owed: false,
+            sort_every: 0,
         }
+    }
+
+    /// Puts the particles in cell order at every step that is a multiple of `every` (0: never),
+    /// as LAMMPS' `atom_modify sort` does, so that a pair's particles stay near in memory however
+    /// far the run has mixed them. A reorder moves the particles to new indices (their ids go
+    /// with them), renames the pairs of the neighbour list and keeps every contact's history;
+    /// the trajectory is that of the run without it up to the rounding of the reordered sums
+    /// (and the same bit for bit for any thread count, and across a checkpoint). Not
+    /// with a fluid effect (its per-particle coupling state keeps the old order): the setting is
+    /// ignored then.
+    pub fn set_sort_every(&mut self, every: u64) {
+        self.sort_every = every;
+    }
+
+    /// Steps between reorders of the particles (0: never).
+    pub fn sort_every(&self) -> u64 {
+        self.sort_every
+    }
+
+    /// Reorders the particles of `world` into cell order ([`Stepper::set_sort_every`]) with
+    /// everything of the step that is per particle: the forces, the previous forces an owed
+    /// correction needs, and the contact history of the pair kernel.
+    fn reorder(&mut self, world: &mut World) {
+        let t = Instant::now();
+        let mut domain = world.domain;
+        domain.set_time(world.time);
+        let p = &world.particles;
+        // Cells as wide as the list's range: the neighbours of a cell's particles are in the
+        // cells next to it.
+        let range = 2.0 * p.max_radius() + self.kernel.reach() + self.kernel.list().skin;
+        let perm = crate::neighbours::spatial_order(&p.pos, &domain, range);
+        let new_of = crate::neighbours::inverse(&perm);
+        world.particles.permute(&perm);
+        self.forces.permute(&perm);
+        self.old.permute(&perm);
+        self.kernel.reorder(&new_of);
+        self.timers.sort += t.elapsed();
+        self.timers.sorts += 1;
+    }
+
+    /// Whether the step about to be taken starts with a reorder.
+    fn sort_due(&self, world: &World) -> bool {
+        self.sort_every > 0
+            && world.step.is_multiple_of(self.sort_every)
+            && self.fluid.is_none()
+            && world.particles.len() > 1
     }
 
     /// Couples a fluid to the particles (ch8-9 §3); its drag joins the forces from the next
@@ -340,6 +389,9 @@ impl Stepper {
     ) -> Result<StepReport, Instability> {
         self.fit_team();
         self.ensure_primed(world);
+        if self.sort_due(world) {
+            self.reorder(world);
+        }
         let dt = self.dt;
         let torques = self.kernel.torques();
         let t0 = Instant::now();

@@ -138,6 +138,10 @@ pub trait PairKernel: Send + Sync {
     fn history(&self, p: &Particles) -> Vec<PairHistory>;
     /// Rebuilds the list for `p` and restores history from a checkpoint.
     fn restore_history(&mut self, p: &Particles, domain: &PeriodicBox, h: &[PairHistory]);
+    /// Follows a reorder of the particles, `new_of[k]` the new index of old particle k: the
+    /// list keeps its pairs under the new names, and every contact its history (seen from the
+    /// other particle when the pair is now listed the other way round).
+    fn reorder(&mut self, new_of: &[u32]);
     /// Keeps a [`PairDiag`] per listed pair from the next evaluation on (off: no cost).
     fn set_diagnostics(&mut self, on: bool);
     /// Per-pair diagnostics of the last evaluation, indexed like the list (empty when off).
@@ -411,6 +415,40 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 _ => T::History::default(),
             })
             .collect();
+        self.store_history(p.len(), &by_pair);
+    }
+
+    /// Builds a fresh list for `p` (the build count goes on) and gives the pairs of `kept`,
+    /// (i, j, touching, history) in indices of `p` and either order, their contact state; a
+    /// pair no longer listed is dropped.
+    fn carry(
+        &mut self,
+        team: &Team,
+        p: &Particles,
+        domain: &PeriodicBox,
+        kept: Vec<(u32, u32, bool, T::History)>,
+    ) {
+        let (builds, scans) = (self.list.builds, self.list.scans);
+        self.list = VerletList::new(self.list.reach, self.list.skin);
+        self.rebuild(team, p, domain);
+        self.list.builds += builds;
+        self.list.scans = scans;
+        let mut by_pair = vec![T::History::default(); self.list.len()];
+        for (a, b, touching, h) in kept {
+            let (i, j, h) = if a < b {
+                (a, b, h)
+            } else {
+                (b, a, T::history_swapped(&h))
+            };
+            let (s, t) = (
+                self.list.row[i as usize] as usize,
+                self.list.row[i as usize + 1] as usize,
+            );
+            if let Ok(k) = self.list.pj[s..t].binary_search(&j) {
+                self.touching[s + k] = touching;
+                by_pair[s + k] = h;
+            }
+        }
         self.store_history(p.len(), &by_pair);
     }
 
@@ -991,29 +1029,38 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
     }
 
     fn restore_history(&mut self, p: &Particles, domain: &PeriodicBox, h: &[PairHistory]) {
-        self.list = VerletList::new(self.list.reach, self.list.skin);
-        self.rebuild(&Team::default(), p, domain);
         let index: std::collections::HashMap<u64, u32> =
             p.id.iter()
                 .enumerate()
                 .map(|(k, &id)| (id, k as u32))
                 .collect();
-        let mut by_pair = vec![T::History::default(); self.list.len()];
-        for e in h {
-            let (Some(&a), Some(&b)) = (index.get(&e.id_i), index.get(&e.id_j)) else {
-                continue;
-            };
-            let (i, j) = (a.min(b), a.max(b));
-            let (s, t) = (
-                self.list.row[i as usize] as usize,
-                self.list.row[i as usize + 1] as usize,
-            );
-            if let Ok(k) = self.list.pj[s..t].binary_search(&j) {
-                self.touching[s + k] = e.touching;
-                by_pair[s + k] = T::history_from_array(e.history);
-            }
-        }
-        self.store_history(p.len(), &by_pair);
+        let kept: Vec<_> = h
+            .iter()
+            .filter_map(|e| {
+                let (&a, &b) = (index.get(&e.id_i)?, index.get(&e.id_j)?);
+                Some((a, b, e.touching, T::history_from_array(e.history)))
+            })
+            .collect();
+        self.carry(&Team::default(), p, domain, kept);
+    }
+
+    fn reorder(&mut self, new_of: &[u32]) {
+        let old_h: Vec<T::History> = self.histories().collect();
+        let old_t = std::mem::take(&mut self.touching);
+        let map = self.list.permute(new_of);
+        self.touching = map.iter().map(|&(q, _)| old_t[q as usize]).collect();
+        let by_pair: Vec<T::History> = map
+            .iter()
+            .map(|&(q, swapped)| {
+                let h = &old_h[q as usize];
+                if swapped {
+                    T::history_swapped(h)
+                } else {
+                    *h
+                }
+            })
+            .collect();
+        self.store_history(new_of.len(), &by_pair);
     }
 }
 

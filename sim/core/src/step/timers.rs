@@ -13,10 +13,14 @@ pub struct StageTimers {
     pub kick2: Duration,
     /// Guard and event emission.
     pub guard: Duration,
+    /// Reorders of the particles into cell order, with the list rebuild each needs.
+    pub sort: Duration,
     /// Steps timed.
     pub steps: u64,
-    /// Neighbour-list rebuilds.
+    /// Neighbour-list rebuilds (besides those of the reorders).
     pub rebuilds: u64,
+    /// Reorders of the particles into cell order ([`super::Stepper::set_sort_every`]).
+    pub sorts: u64,
     /// Second half-kicks of v carried into the next step's kick and drift
     /// ([`super::Stepper::steps`]).
     pub carried: u64,
@@ -43,6 +47,6 @@ impl StageTimers {
 
     /// Total timed wall time.
     pub fn total(&self) -> Duration {
-        self.kick_drift + self.forces + self.kick2 + self.guard
+        self.kick_drift + self.forces + self.kick2 + self.guard + self.sort
     }
 }

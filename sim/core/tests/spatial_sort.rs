@@ -1,0 +1,159 @@
+//! Reordering the particles into cell order (`[time] sort_every`) renames them; it must not
+//! change the physics. A dense, sheared, frictional and cohesive flow started from a random
+//! order and sorted every few steps follows, particle by particle (by id), the trajectory of the
+//! same flow never sorted, up to the rounding of sums taken in another order: contact history
+//! survives every reorder, including that of pairs now listed the other way round.
+
+use grains_core::rng::Rng;
+use grains_core::scene::{Built, Scene};
+use std::collections::HashMap;
+
+/// Dense (φ = 0.45, hot so that contacts form at once), sheared, frictional, cohesive.
+fn dense(sort_every: u64) -> String {
+    format!(
+        "seed = 5\n[domain]\nsolid_fraction = 0.45\n[particles]\ncount = 1000\ndiameter = 1.0\nmass = 1.0\n\
+         [initial]\nplacement = \"lattice\"\ntemperature = 4.0\n\
+         [effects.contact]\nmodel = \"lsd\"\nstiffness = 1e5\ndamping = 20.0\n\
+         [effects.cohesion]\nmodel = \"vdw_well\"\nha0 = 0.5\nd0_ratio = 1e4\n\
+         [effects.friction]\nmodel = \"tangential_spring\"\nmu = 0.5\n\
+         [shear]\nrate = 1.0\n[output]\nstress = false\n\
+         [time]\ndt = 1e-4\nsteps = 1\nskin = 0.2\nsort_every = {sort_every}\n"
+    )
+}
+
+fn build(text: &str) -> Built {
+    Scene::parse("sort.toml", text)
+        .expect("scene parses")
+        .build()
+        .expect("scene builds")
+}
+
+/// Puts the particles of `b` in a random order (seed `seed`), as a long run leaves them.
+fn scramble(b: &mut Built, seed: u64) {
+    let mut rng = Rng::new(seed);
+    let mut perm: Vec<u32> = (0..b.world.particles.len() as u32).collect();
+    for k in (1..perm.len()).rev() {
+        let j = ((rng.uniform() * (k + 1) as f64) as usize).min(k);
+        perm.swap(k, j);
+    }
+    b.world.particles.permute(&perm);
+}
+
+/// Mean index distance |i − j| of the listed pairs, over N.
+fn spread(b: &Built) -> f64 {
+    let l = b.stepper.kernel().list();
+    let s: f64 = l.pairs().map(|(i, j)| (j - i) as f64).sum();
+    s / l.len().max(1) as f64 / b.world.particles.len() as f64
+}
+
+#[test]
+fn a_sorted_flow_follows_the_unsorted_one_particle_by_particle() {
+    let steps = 400;
+    let mut plain = build(&dense(0));
+    let mut sorted = build(&dense(7));
+    scramble(&mut sorted, 3);
+    let scrambled = {
+        let mut b = build(&dense(0));
+        scramble(&mut b, 3);
+        b.stepper.ensure_primed(&b.world);
+        spread(&b)
+    };
+    plain
+        .stepper
+        .steps(&mut plain.world, steps, &mut ())
+        .expect("stable");
+    for _ in 0..steps / 10 {
+        sorted
+            .stepper
+            .steps(&mut sorted.world, 10, &mut ())
+            .expect("stable");
+    }
+    assert_eq!(
+        sorted.stepper.timers().sorts,
+        steps.div_ceil(7),
+        "a reorder at every multiple of 7 steps"
+    );
+    // Cell order brings a pair's particles near in the arrays: a random order has them a
+    // third of the set apart on average.
+    let (near, far) = (spread(&sorted), scrambled);
+    assert!(far > 0.25, "random order: mean |i - j| / N = {far:.3}");
+    assert!(
+        near < 0.5 * far,
+        "cell order {near:.3} against random {far:.3}"
+    );
+
+    let (a, b) = (&plain.world.particles, &sorted.world.particles);
+    let at: HashMap<u64, usize> = b.id.iter().enumerate().map(|(k, &id)| (id, k)).collect();
+    assert_eq!(at.len(), a.len(), "every particle once");
+    let d = plain.world.domain;
+    let v_scale = a.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    let w_scale = a.omega.iter().map(|w| w.norm()).fold(0.0, f64::max);
+    assert!(w_scale > 0.0, "friction spun the particles");
+    let (mut dx, mut dv, mut dw) = (0.0f64, 0.0f64, 0.0f64);
+    for k in 0..a.len() {
+        let m = at[&a.id[k]];
+        assert_eq!(a.species[k], b.species[m]);
+        dx = dx.max(d.min_image(a.pos[k] - b.pos[m]).norm());
+        dv = dv.max((a.vel[k] - b.vel[m]).norm() / v_scale);
+        dw = dw.max((a.omega[k] - b.omega[m]).norm() / w_scale);
+    }
+    // Rounding differences of a dense flow grow over 400 steps from 1e-16 to about 1e-13 of
+    // the velocity scale; history kept with the wrong sign for the pairs listed the other way
+    // round after a reorder puts them 0.03 d and 0.3 of the velocity scale apart.
+    assert!(dx < 1e-9, "positions differ by {dx:e} d");
+    assert!(dv < 1e-7, "velocities differ by {dv:e} of the largest");
+    assert!(dw < 1e-7, "spins differ by {dw:e} of the largest");
+}
+
+#[test]
+fn sorted_runs_are_the_same_for_any_thread_count() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool");
+        pool.install(|| {
+            let mut b = build(&dense(5));
+            scramble(&mut b, 8);
+            b.stepper.steps(&mut b.world, 120, &mut ()).expect("stable");
+            b.world
+        })
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.particles.id, two.particles.id, "the same order");
+    assert_eq!(one.particles.pos, two.particles.pos);
+    assert_eq!(one.particles.vel, two.particles.vel);
+    assert_eq!(one.particles.omega, two.particles.omega);
+}
+
+#[test]
+fn sort_every_defaults_by_size_and_is_refused_with_a_fluid() {
+    let small = build(&dense(0).replace("sort_every = 0\n", ""));
+    assert_eq!(small.stepper.sort_every(), 0, "1,000 particles: no reorder");
+    assert_eq!(small.table.get("sort_every"), Some(0.0));
+    let large = build(
+        &dense(0)
+            .replace("sort_every = 0\n", "")
+            .replace("count = 1000", "count = 4096"),
+    );
+    assert_eq!(
+        large.stepper.sort_every(),
+        1000,
+        "4,096 particles: every 1000 steps"
+    );
+    let fluid = "seed = 3\n[domain]\nsolid_fraction = 0.2\n[particles]\ncount = 300\ndiameter = 1.0\ndensity = 1.0\n\
+        [initial]\nplacement = \"random\"\ntemperature = 1.0\n\
+        [effects.contact]\nmodel = \"lsd\"\nk_star = 1.0e4\nrestitution = 0.8\n\
+        [effects.fluid]\nmodel = \"spectral\"\ncells = 8\ndensity_ratio = 10.0\nre_t = 3.0\n\
+        [time]\nsteps = 10\nsort_every = 100\n";
+    let err = Scene::parse("gas-solid.toml", fluid)
+        .expect("scene parses")
+        .build()
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        err.contains("gas-solid.toml") && err.contains("sort_every") && err.contains("allowed: 0"),
+        "{err}"
+    );
+}
