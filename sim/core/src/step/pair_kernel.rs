@@ -189,6 +189,21 @@ pub struct Pair<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> {
 /// them at this size in a spatially sorted dense packing).
 const CHUNK: usize = 4096;
 
+/// Pairs per block of the two passes over a chunk's pairs (a 5 kB stack buffer).
+const NEAR_BLOCK: usize = 128;
+
+/// A listed pair within the interaction range, found by the first pass over a chunk's pairs.
+#[derive(Debug, Clone, Copy, Default)]
+struct Near {
+    /// Pair index in the list.
+    q: u32,
+    /// Index of its history among the chunk's pairs touching at the last evaluation.
+    at: u32,
+    /// Nearest-image separation r = x_i − x_j [m] and the streaming jump of that image.
+    sep: Vec3,
+    jump: f64,
+}
+
 /// A pair force on a particle of a later chunk, added once every chunk is done.
 #[derive(Debug, Clone, Copy)]
 struct Spill<Tq> {
@@ -531,25 +546,32 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         }
     }
 
+    /// Whether the pair (i, j) at separation `sep` may be within the interaction range.
+    /// Listed pairs beyond it (most of them in a dilute gas, half in a dense one) exert nothing:
+    /// decided on the squared distance, without the sqrt and the divisions of the geometry. The
+    /// margin leaves every pair within rounding of the range to the exact tests of
+    /// [`Self::pair`], so the forces are bit for bit those of the full path.
     #[inline(always)]
+    fn within_reach(&self, p: &Particles, i: usize, j: usize, sep: &Vec3) -> bool {
+        let lim = (p.radius[i] + p.radius[j] + self.list.reach) * (1.0 + 1e-9);
+        sep.norm_squared() <= lim * lim
+    }
+
+    /// The forces of the pair (i, j) at the nearest-image separation `sep` (with the streaming
+    /// jump `jump`) that [`Self::within_reach`] let through.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn pair(
         &self,
         st: &Step,
         i: usize,
         j: usize,
+        sep: Vec3,
+        jump: f64,
         prev: Option<&T::History>,
         next: &mut Vec<T::History>,
     ) -> PairResult<T::Torque> {
-        let (p, domain, dt) = (st.p, st.domain, st.dt);
-        // Listed pairs beyond the interaction range (most of them in a dilute gas, half in a
-        // dense one) exert nothing: decided on the squared distance, without the sqrt and the
-        // divisions of the geometry. The margin leaves every pair within rounding of the range
-        // to the exact test below, so the forces are bit for bit those of the full path.
-        let (sep, jump) = domain.min_image_jump(p.pos[i] - p.pos[j]);
-        let lim = (p.radius[i] + p.radius[j] + self.list.reach) * (1.0 + 1e-9);
-        if sep.norm_squared() > lim * lim {
-            return PairResult::apart(sep, jump);
-        }
+        let (p, dt) = (st.p, st.dt);
         let g = self.geom_at(p, i, j, sep, jump);
         let mut r = PairResult {
             acts: g.delta > 0.0,
@@ -682,60 +704,95 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         spill.clear();
         let (kept, mut next) = (&s.hist[0], std::mem::take(&mut s.next[0]));
         next.clear();
-        let mut at = 0;
         let mut seen = ChunkStats::NONE;
-        for q in qa..qb {
-            let k = q - qa;
-            let (i, j) = (l.pi[q] as usize, l.pj[q] as usize);
-            // Only a pair touching at the last evaluation has a history (in pair order).
-            let was = self.touching[q];
-            let prev = kept.get(at).filter(|_| T::ACTIVE && was);
-            at += was as usize;
-            let r = self.pair(st, i, j, prev, &mut next);
-            if !s.diag.is_empty() {
-                s.diag[k] = r.diag();
+        // Block by block of pairs, a first pass finds the pairs within range, in pair order,
+        // without a branch (the slot is always written and kept when the pair is near), so that
+        // the unpredictable near-or-apart of a dense packing costs no mispredictions; a pair
+        // apart has no force, and its contact ended if it touched. The second pass evaluates
+        // the near ones. The block lives on the stack, in L1.
+        let mut near = [Near::default(); NEAR_BLOCK];
+        let mut at = 0u32;
+        let keep = !s.diag.is_empty() || !s.kinds.is_empty();
+        for b0 in (qa..qb).step_by(NEAR_BLOCK) {
+            let mut nb = 0usize;
+            for q in b0..(b0 + NEAR_BLOCK).min(qb) {
+                let (i, j) = (l.pi[q] as usize, l.pj[q] as usize);
+                let (sep, jump) = st.domain.min_image_jump(p.pos[i] - p.pos[j]);
+                let was = self.touching[q];
+                let close = self.within_reach(p, i, j, &sep);
+                near[nb] = Near {
+                    q: q as u32,
+                    at,
+                    sep,
+                    jump,
+                };
+                nb += close as usize;
+                at += was as u32;
+                seen.ended += (was && !close) as usize;
+                s.now[q - qa] = false;
+                if keep {
+                    let r = PairResult::<T::Torque>::apart(sep, jump);
+                    if !s.diag.is_empty() {
+                        s.diag[q - qa] = r.diag();
+                    }
+                    if !s.kinds.is_empty() {
+                        s.kinds[q - qa] = [Vec3::zeros(); 3];
+                    }
+                }
             }
-            if !s.kinds.is_empty() {
-                s.kinds[k] = [r.f_contact, r.f_cohesion, r.f_friction];
-            }
-            s.now[k] = r.touching;
-            seen.contacts += r.touching as usize;
-            if self.touching[q] != r.touching {
-                if r.touching {
-                    seen.began += 1;
+            for e in &near[..nb] {
+                let q = e.q as usize;
+                let k = q - qa;
+                let (i, j) = (l.pi[q] as usize, l.pj[q] as usize);
+                // Only a pair touching at the last evaluation has a history (in pair order).
+                let was = self.touching[q];
+                let prev = kept.get(e.at as usize).filter(|_| T::ACTIVE && was);
+                let r = self.pair(st, i, j, e.sep, e.jump, prev, &mut next);
+                if !s.diag.is_empty() {
+                    s.diag[k] = r.diag();
+                }
+                if !s.kinds.is_empty() {
+                    s.kinds[k] = [r.f_contact, r.f_cohesion, r.f_friction];
+                }
+                s.now[k] = r.touching;
+                seen.contacts += r.touching as usize;
+                if was != r.touching {
+                    if r.touching {
+                        seen.began += 1;
+                    } else {
+                        seen.ended += 1;
+                    }
+                }
+                seen.worst = worst_of(seen.worst, (r.overlap, q));
+                // A pair without force adds nothing.
+                if !r.acts {
+                    continue;
+                }
+                let f = r.f_contact + r.f_cohesion + r.f_friction;
+                if acting.len() + 2 <= cap {
+                    acting.push(i as u32);
+                    if j < hi {
+                        acting.push(j as u32);
+                    }
                 } else {
-                    seen.ended += 1;
+                    seen.crowded = true;
                 }
-            }
-            seen.worst = worst_of(seen.worst, (r.overlap, q));
-            // A pair without force adds nothing.
-            if !r.acts {
-                continue;
-            }
-            let f = r.f_contact + r.f_cohesion + r.f_friction;
-            if acting.len() + 2 <= cap {
-                acting.push(i as u32);
-                if j < hi {
-                    acting.push(j as u32);
-                }
-            } else {
-                seen.crowded = true;
-            }
-            s.force[i - lo] += f;
-            if T::ACTIVE {
-                s.torque[i - lo] += r.torque.on(p.radius[i]);
-            }
-            if j < hi {
-                s.force[j - lo] -= f;
+                s.force[i - lo] += f;
                 if T::ACTIVE {
-                    s.torque[j - lo] += r.torque.on(p.radius[j]);
+                    s.torque[i - lo] += r.torque.on(p.radius[i]);
                 }
-            } else {
-                spill.push(Spill {
-                    j: j as u32,
-                    f,
-                    torque: r.torque,
-                });
+                if j < hi {
+                    s.force[j - lo] -= f;
+                    if T::ACTIVE {
+                        s.torque[j - lo] += r.torque.on(p.radius[j]);
+                    }
+                } else {
+                    spill.push(Spill {
+                        j: j as u32,
+                        f,
+                        torque: r.torque,
+                    });
+                }
             }
         }
         acting.sort_unstable();
