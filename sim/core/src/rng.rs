@@ -41,6 +41,17 @@ impl Rng {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
+    /// A uniformly random permutation of `0..n` (Fisher-Yates): entry k is the element at
+    /// place k.
+    pub fn permutation(&mut self, n: usize) -> Vec<u32> {
+        let mut perm: Vec<u32> = (0..n as u32).collect();
+        for k in (1..n).rev() {
+            let j = ((self.uniform() * (k + 1) as f64) as usize).min(k);
+            perm.swap(k, j);
+        }
+        perm
+    }
+
     /// Standard normal (Box-Muller, one value per call).
     pub fn normal(&mut self) -> f64 {
         let u1 = 1.0 - self.uniform();
@@ -52,6 +63,14 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_permutation_holds_every_element_once() {
+        let mut p = Rng::new(3).permutation(1000);
+        assert_ne!(p, (0..1000).collect::<Vec<u32>>(), "shuffled");
+        p.sort_unstable();
+        assert_eq!(p, (0..1000).collect::<Vec<u32>>());
+    }
 
     #[test]
     fn uniform_and_normal_moments() {

@@ -30,12 +30,7 @@ fn build(text: &str) -> Built {
 
 /// Puts the particles of `b` in a random order (seed `seed`), as a long run leaves them.
 fn scramble(b: &mut Built, seed: u64) {
-    let mut rng = Rng::new(seed);
-    let mut perm: Vec<u32> = (0..b.world.particles.len() as u32).collect();
-    for k in (1..perm.len()).rev() {
-        let j = ((rng.uniform() * (k + 1) as f64) as usize).min(k);
-        perm.swap(k, j);
-    }
+    let perm = Rng::new(seed).permutation(b.world.particles.len());
     b.world.particles.permute(&perm);
 }
 

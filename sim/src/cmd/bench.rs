@@ -175,13 +175,7 @@ fn build(text: &str) -> anyhow::Result<grains_core::scene::Built> {
 
 /// Puts the particles in a random order (a fixed seed: every code gets the same one).
 fn scramble(p: &mut grains_core::state::Particles) {
-    let mut rng = grains_core::rng::Rng::new(5);
-    let mut perm: Vec<u32> = (0..p.len() as u32).collect();
-    // Fisher-Yates.
-    for k in (1..perm.len()).rev() {
-        let j = ((rng.uniform() * (k + 1) as f64) as usize).min(k);
-        perm.swap(k, j);
-    }
+    let perm = grains_core::rng::Rng::new(5).permutation(p.len());
     p.permute(&perm);
 }
 

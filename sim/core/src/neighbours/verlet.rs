@@ -349,6 +349,19 @@ mod tests {
         }
     }
 
+    /// `n` spheres uniform in a cube of side `l`, radii uniform in r0 + [0, 1) dr.
+    fn spheres(
+        rnd: &mut impl FnMut() -> f64,
+        l: f64,
+        n: usize,
+        (r0, dr): (f64, f64),
+    ) -> (Vec<Vec3>, Vec<f64>) {
+        let pos = (0..n)
+            .map(|_| Vec3::new(rnd() * l, rnd() * l, rnd() * l))
+            .collect();
+        (pos, (0..n).map(|_| r0 + dr * rnd()).collect())
+    }
+
     fn brute(pos: &[Vec3], radius: &[f64], domain: &PeriodicBox, range: f64) -> Vec<(u32, u32)> {
         let mut v = Vec::new();
         for i in 0..pos.len() {
@@ -364,21 +377,14 @@ mod tests {
 
     #[test]
     fn a_permuted_list_is_the_list_of_the_permuted_particles() {
-        let mut rnd = uniform(77);
         let (l, n) = (6.0, 300usize);
         let domain = PeriodicBox::cube(l).unwrap();
-        let pos: Vec<Vec3> = (0..n)
-            .map(|_| Vec3::new(rnd() * l, rnd() * l, rnd() * l))
-            .collect();
-        let radius: Vec<f64> = (0..n).map(|_| 0.3 + 0.2 * rnd()).collect();
+        let (pos, radius) = spheres(&mut uniform(77), l, n, (0.3, 0.2));
         let mut vl = VerletList::new(0.1, 0.2);
         vl.build(&Team::default(), &pos, &radius, &domain);
         let old: Vec<(u32, u32)> = vl.pairs().collect();
         // A random permutation: perm[k] is the old particle at place k.
-        let mut perm: Vec<u32> = (0..n as u32).collect();
-        for k in (1..n).rev() {
-            perm.swap(k, ((rnd() * (k + 1) as f64) as usize).min(k));
-        }
+        let perm = crate::rng::Rng::new(4).permutation(n);
         let mut new_of = vec![0u32; n];
         for (k, &o) in perm.iter().enumerate() {
             new_of[o as usize] = k as u32;
@@ -412,10 +418,7 @@ mod tests {
         let mut rnd = uniform(12345);
         for &(l, n) in &[(2.5, 30usize), (12.0, 400), (40.0, 300)] {
             let domain = PeriodicBox::cube(l).unwrap();
-            let pos: Vec<Vec3> = (0..n)
-                .map(|_| Vec3::new(rnd() * l, rnd() * l, rnd() * l))
-                .collect();
-            let radius: Vec<f64> = (0..n).map(|_| 0.2 + 0.4 * rnd()).collect();
+            let (pos, radius) = spheres(&mut rnd, l, n, (0.2, 0.4));
             let mut vl = VerletList::new(0.3, 0.2);
             vl.build(&Team::default(), &pos, &radius, &domain);
             vl.build_transposed();
@@ -440,10 +443,7 @@ mod tests {
             for t in [0.0, 0.137, 0.5, 0.93, 7.71] {
                 let mut domain = PeriodicBox::sheared(Vec3::new(l, l, l), 1.0).unwrap();
                 domain.set_time(t * l);
-                let pos: Vec<Vec3> = (0..n)
-                    .map(|_| Vec3::new(rnd() * l, rnd() * l, rnd() * l))
-                    .collect();
-                let radius: Vec<f64> = (0..n).map(|_| 0.2 + 0.3 * rnd()).collect();
+                let (pos, radius) = spheres(&mut rnd, l, n, (0.2, 0.3));
                 let mut vl = VerletList::new(0.2, 0.2);
                 vl.build(&Team::default(), &pos, &radius, &domain);
                 let got: Vec<(u32, u32)> =
