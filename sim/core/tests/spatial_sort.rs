@@ -152,3 +152,45 @@ fn sort_every_defaults_by_size_and_is_refused_with_a_fluid() {
         "{err}"
     );
 }
+
+#[test]
+fn a_run_resumed_from_a_checkpoint_sorts_at_the_same_steps_bit_for_bit() {
+    // What `grains resume` restores: particles in their order, clock, contact history by id,
+    // last forces; the reorders count steps from 0, so both runs reorder at 35, 42, ...
+    let mut whole = build(&dense(7));
+    scramble(&mut whole, 6);
+    let mut first = build(&dense(7));
+    scramble(&mut first, 6);
+    whole
+        .stepper
+        .steps(&mut whole.world, 60, &mut ())
+        .expect("stable");
+    first
+        .stepper
+        .steps(&mut first.world, 31, &mut ())
+        .expect("stable");
+    let mut resumed = build(&dense(7));
+    resumed.world = first.world.clone();
+    let history = first.stepper.kernel().history(&first.world.particles);
+    resumed.stepper.kernel_mut().restore_history(
+        &resumed.world.particles,
+        &resumed.world.domain,
+        &history,
+    );
+    let f = first.stepper.forces();
+    resumed
+        .stepper
+        .set_forces(f.force.clone(), f.torque.clone());
+    resumed
+        .stepper
+        .steps(&mut resumed.world, 29, &mut ())
+        .expect("stable");
+    assert!(
+        resumed.stepper.timers().sorts >= 4,
+        "the resumed run reordered"
+    );
+    assert_eq!(whole.world.particles.id, resumed.world.particles.id);
+    assert_eq!(whole.world.particles.pos, resumed.world.particles.pos);
+    assert_eq!(whole.world.particles.vel, resumed.world.particles.vel);
+    assert_eq!(whole.world.particles.omega, resumed.world.particles.omega);
+}
