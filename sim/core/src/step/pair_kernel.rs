@@ -438,14 +438,13 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     /// pair no longer listed is dropped.
     fn carry(
         &mut self,
-        team: &Team,
         p: &Particles,
         domain: &PeriodicBox,
         kept: Vec<(u32, u32, bool, T::History)>,
     ) {
         let (builds, scans) = (self.list.builds, self.list.scans);
         self.list = VerletList::new(self.list.reach, self.list.skin);
-        self.rebuild(team, p, domain);
+        self.rebuild(&Team::default(), p, domain);
         self.list.builds += builds;
         self.list.scans = scans;
         let mut by_pair = vec![T::History::default(); self.list.len()];
@@ -1098,7 +1097,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
                 Some((a, b, e.touching, T::history_from_array(e.history)))
             })
             .collect();
-        self.carry(&Team::default(), p, domain, kept);
+        self.carry(p, domain, kept);
     }
 
     fn reorder(&mut self, new_of: &[u32]) {
