@@ -2,9 +2,9 @@
 //! listed cell by cell, so that the neighbours a pair loop reads lie near each other in memory.
 //!
 //! A long run mixes the particles: from a lattice start the neighbours of a particle are a few
-//! rows away in the arrays, after many collision times anywhere. At 1e5 and 1e6 spheres a
-//! step of the dilute bench gas in a random order costs about 1.4 times one in lattice order
-//! (README "Performance"); listing the particles cell by cell brings it back.
+//! rows away in the arrays, after many collision times anywhere. A step of the dilute bench gas
+//! in a random order costs 2.2–2.4 times one in cell order at 1e6 spheres, 1.1–1.25 times at
+//! 1e5 (README "Performance"); listing the particles cell by cell brings it back.
 
 use super::cells::CellGrid;
 use crate::domain::PeriodicBox;
