@@ -13,11 +13,12 @@ pub struct StageTimers {
     pub kick2: Duration,
     /// Guard and event emission.
     pub guard: Duration,
-    /// Reorders of the particles into cell order, with the list rebuild each needs.
+    /// Reorders of the particles into cell order (a reorder renames the list, it does not
+    /// rebuild it).
     pub sort: Duration,
     /// Steps timed.
     pub steps: u64,
-    /// Neighbour-list rebuilds (besides those of the reorders).
+    /// Neighbour-list rebuilds.
     pub rebuilds: u64,
     /// Reorders of the particles into cell order ([`super::Stepper::set_sort_every`]).
     pub sorts: u64,
