@@ -151,20 +151,22 @@ impl Particles {
     /// Reorders every column by `perm` (new index k holds old particle `perm[k]`); `perm` is a
     /// permutation of `0..len()`.
     pub fn permute(&mut self, perm: &[u32]) {
-        fn apply<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
-            let old = std::mem::take(v);
-            v.extend(perm.iter().map(|&k| old[k as usize]));
-        }
-        apply(&mut self.id, perm);
-        apply(&mut self.species, perm);
-        apply(&mut self.pos, perm);
-        apply(&mut self.vel, perm);
-        apply(&mut self.omega, perm);
-        apply(&mut self.radius, perm);
-        apply(&mut self.mass, perm);
-        apply(&mut self.inv_mass, perm);
-        apply(&mut self.inv_inertia, perm);
+        gather(&mut self.id, perm);
+        gather(&mut self.species, perm);
+        gather(&mut self.pos, perm);
+        gather(&mut self.vel, perm);
+        gather(&mut self.omega, perm);
+        gather(&mut self.radius, perm);
+        gather(&mut self.mass, perm);
+        gather(&mut self.inv_mass, perm);
+        gather(&mut self.inv_inertia, perm);
     }
+}
+
+/// Reorders one per-particle column by `perm` (new index k holds old entry `perm[k]`).
+pub fn gather<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
+    let old = std::mem::take(v);
+    v.extend(perm.iter().map(|&k| old[k as usize]));
 }
 
 #[cfg(test)]

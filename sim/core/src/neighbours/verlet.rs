@@ -66,6 +66,12 @@ impl VerletList {
         self.pending = Some(self.pending.unwrap_or(0.0) + max_step);
     }
 
+    /// Largest listed centre distance for spheres of largest radius `r_max`,
+    /// 2 r_max + reach + skin [m]: the cell width of the build.
+    pub fn range(&self, r_max: f64) -> f64 {
+        2.0 * r_max + self.reach + self.skin
+    }
+
     /// Number of listed pairs.
     pub fn len(&self) -> usize {
         self.pi.len()
@@ -253,7 +259,7 @@ impl VerletList {
         let n = pos.len();
         let r_max = radius.iter().copied().fold(0.0, f64::max);
         let range = self.reach + self.skin;
-        let grid = CellGrid::build(pos, domain, 2.0 * r_max + range);
+        let grid = CellGrid::build(pos, domain, self.range(r_max));
         // Rows of pieces of particles, each piece one flat buffer (no allocation per
         // particle): the j > i in range, ascending, and the count of each row. A row does not
         // depend on the piece it is found in.
@@ -328,7 +334,7 @@ impl VerletList {
         self.pos_at_build.clear();
         self.pos_at_build.extend_from_slice(pos);
         self.offset_at_build = domain.offset();
-        self.range_at_build = 2.0 * r_max + range;
+        self.range_at_build = self.range(r_max);
         self.moved = 0.0;
         self.builds += 1;
         map
@@ -385,10 +391,7 @@ mod tests {
         let old: Vec<(u32, u32)> = vl.pairs().collect();
         // A random permutation: perm[k] is the old particle at place k.
         let perm = crate::rng::Rng::new(4).permutation(n);
-        let mut new_of = vec![0u32; n];
-        for (k, &o) in perm.iter().enumerate() {
-            new_of[o as usize] = k as u32;
-        }
+        let new_of = crate::neighbours::inverse(&perm);
         let map = vl.permute(&new_of);
         let pos2: Vec<Vec3> = perm.iter().map(|&o| pos[o as usize]).collect();
         let rad2: Vec<f64> = perm.iter().map(|&o| radius[o as usize]).collect();

@@ -53,10 +53,10 @@ impl Forces {
     /// Reorders the per-particle forces like [`crate::state::Particles::permute`] (new index k
     /// holds old particle `perm[k]`); the acting list becomes "any particle".
     pub fn permute(&mut self, perm: &[u32]) {
+        // Columns not kept (the torques of a torque-free copy) stay empty.
         fn apply(v: &mut Vec<Vec3>, perm: &[u32]) {
             if v.len() == perm.len() {
-                let old = std::mem::take(v);
-                v.extend(perm.iter().map(|&k| old[k as usize]));
+                crate::state::gather(v, perm);
             }
         }
         apply(&mut self.force, perm);

@@ -151,9 +151,8 @@ impl Stepper {
         let mut domain = world.domain;
         domain.set_time(world.time);
         let p = &world.particles;
-        // Cells as wide as the list's range: the neighbours of a cell's particles are in the
-        // cells next to it.
-        let range = 2.0 * p.max_radius() + self.kernel.reach() + self.kernel.list().skin;
+        // The list's cells: the neighbours of a cell's particles are in the cells next to it.
+        let range = self.kernel.list().range(p.max_radius());
         let perm = crate::neighbours::spatial_order(&p.pos, &domain, range);
         let new_of = crate::neighbours::inverse(&perm);
         world.particles.permute(&perm);

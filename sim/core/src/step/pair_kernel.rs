@@ -418,19 +418,40 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     fn rebuild(&mut self, team: &Team, p: &Particles, domain: &PeriodicBox) {
         let old_h: Vec<T::History> = self.histories().collect();
         let map = self.list.build(team, &p.pos, &p.radius, domain);
+        self.carry_over(p.len(), &old_h, |q| {
+            (map[q] != NO_PAIR).then_some((map[q] as usize, false))
+        });
+    }
+
+    /// Gives each pair q of the new list the contact state of the old pair `from(q)` was
+    /// (with its history seen from the other particle when the two swapped order), none for
+    /// a new pair; `old_h` is the old list's history per pair, `self.touching` still its flags.
+    fn carry_over(
+        &mut self,
+        n: usize,
+        old_h: &[T::History],
+        from: impl Fn(usize) -> Option<(usize, bool)>,
+    ) {
         let old_t = std::mem::take(&mut self.touching);
-        self.touching = map
-            .iter()
-            .map(|&o| o != NO_PAIR && old_t[o as usize])
-            .collect();
-        let by_pair: Vec<T::History> = map
-            .iter()
-            .map(|&o| match old_h.get(o as usize) {
-                Some(h) if o != NO_PAIR => *h,
-                _ => T::History::default(),
+        let pairs = self.list.len();
+        let mut by_pair = Vec::with_capacity(pairs);
+        self.touching = (0..pairs)
+            .map(|q| match from(q) {
+                Some((o, swapped)) => {
+                    by_pair.push(if swapped {
+                        T::history_swapped(&old_h[o])
+                    } else {
+                        old_h[o]
+                    });
+                    old_t[o]
+                }
+                None => {
+                    by_pair.push(T::History::default());
+                    false
+                }
             })
             .collect();
-        self.store_history(p.len(), &by_pair);
+        self.store_history(n, &by_pair);
     }
 
     /// Builds a fresh list for `p` (the build count goes on) and gives the pairs of `kept`,
@@ -1102,21 +1123,10 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
 
     fn reorder(&mut self, new_of: &[u32]) {
         let old_h: Vec<T::History> = self.histories().collect();
-        let old_t = std::mem::take(&mut self.touching);
         let map = self.list.permute(new_of);
-        self.touching = map.iter().map(|&(q, _)| old_t[q as usize]).collect();
-        let by_pair: Vec<T::History> = map
-            .iter()
-            .map(|&(q, swapped)| {
-                let h = &old_h[q as usize];
-                if swapped {
-                    T::history_swapped(h)
-                } else {
-                    *h
-                }
-            })
-            .collect();
-        self.store_history(new_of.len(), &by_pair);
+        self.carry_over(new_of.len(), &old_h, |q| {
+            Some((map[q].0 as usize, map[q].1))
+        });
     }
 }
 
