@@ -2,7 +2,8 @@
 //! change the physics. A dense, sheared, frictional and cohesive flow started from a random
 //! order and sorted every few steps follows, particle by particle (by id), the trajectory of the
 //! same flow never sorted, up to the rounding of sums taken in another order: contact history
-//! survives every reorder, including that of pairs now listed the other way round.
+//! survives every reorder, including that of pairs now listed the other way round. A gas-solid
+//! flow does the same with its fluid: the coupling state goes with the particles.
 
 use grains_core::rng::Rng;
 use grains_core::scene::{Built, Scene};
@@ -121,8 +122,23 @@ fn sorted_runs_are_the_same_for_any_thread_count() {
     assert_eq!(one.particles.omega, two.particles.omega);
 }
 
+/// A gas-solid flow: the two-way coupled fluid with the unsteady correction (each particle's
+/// own disturbance on every mode) and the local solid fraction, the fluid stepped every few
+/// particle steps so that drag impulses are owed across reorders.
+fn gas_solid(count: usize, sort_every: Option<u64>) -> String {
+    let sort = sort_every.map_or(String::new(), |k| format!("sort_every = {k}\n"));
+    format!(
+        "seed = 3\n[domain]\nsolid_fraction = 0.2\n[particles]\ncount = {count}\ndiameter = 1.0\ndensity = 1.0\n\
+         [initial]\nplacement = \"random\"\ntemperature = 1.0\n\
+         [effects.contact]\nmodel = \"lsd\"\nk_star = 1.0e4\nrestitution = 0.8\n\
+         [effects.fluid]\nmodel = \"spectral\"\ncells = 8\ndensity_ratio = 10.0\nre_t = 3.0\n\
+         correction = \"unsteady\"\nfraction = \"local\"\n\
+         [time]\nsteps = 10\n{sort}"
+    )
+}
+
 #[test]
-fn sort_every_defaults_by_size_and_is_refused_with_a_fluid() {
+fn sort_every_defaults_by_size_with_or_without_a_fluid() {
     let small = build(&dense(0).replace("sort_every = 0\n", ""));
     assert_eq!(small.stepper.sort_every(), 0, "1,000 particles: no reorder");
     assert_eq!(small.table.get("sort_every"), Some(0.0));
@@ -136,20 +152,75 @@ fn sort_every_defaults_by_size_and_is_refused_with_a_fluid() {
         1000,
         "4,096 particles: every 1000 steps"
     );
-    let fluid = "seed = 3\n[domain]\nsolid_fraction = 0.2\n[particles]\ncount = 300\ndiameter = 1.0\ndensity = 1.0\n\
-        [initial]\nplacement = \"random\"\ntemperature = 1.0\n\
-        [effects.contact]\nmodel = \"lsd\"\nk_star = 1.0e4\nrestitution = 0.8\n\
-        [effects.fluid]\nmodel = \"spectral\"\ncells = 8\ndensity_ratio = 10.0\nre_t = 3.0\n\
-        [time]\nsteps = 10\nsort_every = 100\n";
-    let err = Scene::parse("gas-solid.toml", fluid)
-        .expect("scene parses")
-        .build()
-        .err()
-        .expect("refused")
-        .to_string();
+    let fluid = build(&gas_solid(4096, None));
+    assert_eq!(fluid.stepper.sort_every(), 1000, "with a fluid too");
+    assert_eq!(fluid.table.get("sort_every"), Some(1000.0));
+}
+
+#[test]
+fn a_sorted_gas_solid_flow_follows_the_unsorted_one_with_its_fluid() {
+    let steps = 240;
+    let mut plain = build(&gas_solid(300, Some(0)));
+    let mut sorted = build(&gas_solid(300, Some(11)));
+    scramble(&mut sorted, 4);
+    scramble(&mut plain, 4);
+    let substeps = plain.table.get("fluid_substeps").unwrap_or(1.0);
     assert!(
-        err.contains("gas-solid.toml") && err.contains("sort_every") && err.contains("allowed: 0"),
-        "{err}"
+        substeps > 1.0 && 11.0 % substeps != 0.0,
+        "the fluid steps between reorders, with impulses owed across them ({substeps})"
+    );
+    for b in [&mut plain, &mut sorted] {
+        b.stepper
+            .steps(&mut b.world, steps, &mut ())
+            .expect("stable");
+    }
+    assert_eq!(sorted.stepper.timers().sorts, steps.div_ceil(11));
+    assert_eq!(plain.stepper.timers().sorts, 0);
+
+    let (a, b) = (&plain.world.particles, &sorted.world.particles);
+    assert_ne!(a.id, b.id, "the reorders moved the particles");
+    let at: HashMap<u64, usize> = b.id.iter().enumerate().map(|(k, &id)| (id, k)).collect();
+    let d = plain.world.domain;
+    let v_scale = a.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    let (mut dx, mut dv, mut ds) = (0.0f64, 0.0f64, 0.0f64);
+    let (fa, fb) = (
+        plain.stepper.fluid().expect("fluid"),
+        sorted.stepper.fluid().expect("fluid"),
+    );
+    let s_scale = (0..a.len())
+        .map(|k| fa.self_velocity(k).expect("unsteady").norm())
+        .fold(0.0, f64::max);
+    assert!(s_scale > 0.0, "the particles disturb the fluid");
+    for k in 0..a.len() {
+        let m = at[&a.id[k]];
+        dx = dx.max(d.min_image(a.pos[k] - b.pos[m]).norm());
+        dv = dv.max((a.vel[k] - b.vel[m]).norm() / v_scale);
+        let (sa, sb) = (fa.self_velocity(k), fb.self_velocity(m));
+        ds = ds.max((sa.expect("unsteady") - sb.expect("unsteady")).norm() / s_scale);
+    }
+    let (ua, ub) = (fa.velocity(), fb.velocity());
+    let u_scale = ua.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    let du = ua
+        .iter()
+        .flatten()
+        .zip(ub.iter().flatten())
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+        / u_scale;
+    println!(
+        "fluid every {substeps} steps: dx {dx:e} d, dv {dv:e}, own {ds:e}, fluid {du:e} of the largest"
+    );
+    // Sums into the fluid's grid and over the pairs are taken in another order: rounding,
+    // 1e-16 growing to about 1e-13 over this window. Drag, owed impulses or own disturbances
+    // left in the old order drive particles with another's fluid force: 1e-2 and more.
+    assert!(dx < 1e-9, "positions differ by {dx:e} d");
+    assert!(dv < 1e-8, "velocities differ by {dv:e} of the largest");
+    assert!(
+        ds < 1e-8,
+        "own disturbances differ by {ds:e} of the largest"
+    );
+    assert!(
+        du < 1e-8,
+        "fluid velocities differ by {du:e} of the largest"
     );
 }
 

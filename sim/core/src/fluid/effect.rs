@@ -298,6 +298,24 @@ impl FluidEffect {
         }
     }
 
+    /// Reorders the particles by `perm` (new index k holds old particle `perm[k]`): the
+    /// drag of the last evaluation, the impulses owed to the fluid since its last step, the
+    /// drag coefficients and each particle's own disturbance go with their particles. The
+    /// fluid's grids are the same; only the order of the sums into them changes.
+    pub fn permute(&mut self, perm: &[u32]) {
+        for v in [&mut self.drag, &mut self.impulse] {
+            if v.len() == perm.len() {
+                crate::state::gather(v, perm);
+            }
+        }
+        if self.coef.len() == perm.len() {
+            crate::state::gather(&mut self.coef, perm);
+        }
+        if let Some(sf) = self.self_field.as_mut() {
+            sf.permute(perm);
+        }
+    }
+
     /// Drag on each particle at the last evaluation [N].
     pub fn drag(&self) -> &[Vec3] {
         &self.drag

@@ -222,6 +222,37 @@ impl SelfField {
         self.seen = seen;
     }
 
+    /// Reorders the particles by `perm` (new index k holds old particle `perm[k]`), each
+    /// with its modes and the velocity it sees. In place, cycle by cycle through one
+    /// particle's modes: the modes of a large box hold tens of kilobytes per particle, and a
+    /// copy would double them.
+    pub fn permute(&mut self, perm: &[u32]) {
+        let nm = self.modes.len();
+        let mut done = vec![false; perm.len()];
+        let mut held = Vec::with_capacity(nm);
+        for start in 0..perm.len() {
+            if done[start] || perm[start] as usize == start {
+                continue;
+            }
+            // Slot `start` is filled from perm[start], that slot from its source, ... until
+            // the source is `start` again, whose modes were set aside.
+            held.clear();
+            held.extend_from_slice(&self.s[start * nm..(start + 1) * nm]);
+            let mut to = start;
+            loop {
+                done[to] = true;
+                let from = perm[to] as usize;
+                if from == start {
+                    self.s[to * nm..(to + 1) * nm].copy_from_slice(&held);
+                    break;
+                }
+                self.s.copy_within(from * nm..(from + 1) * nm, to * nm);
+                to = from;
+            }
+        }
+        crate::state::gather(&mut self.seen, perm);
+    }
+
     /// The state a checkpoint stores, per particle: ŝ of each mode (re, im of x, y, z), then
     /// the velocity it sees (x, y, z).
     pub fn state(&self) -> Vec<f64> {
@@ -271,6 +302,34 @@ impl SelfField {
 mod tests {
     use super::super::coupling::{interpolate, spread};
     use super::*;
+
+    /// The in-place reorder moves every particle's modes and seen velocity with it, through
+    /// a fixed point, a swap and a longer cycle.
+    #[test]
+    fn a_reorder_moves_each_particles_modes_with_it() {
+        let n = 8;
+        let z = vec![0.0; n * n * n];
+        let fluid = SpectralFluid::new(n, 6.0, 0.3, [z.clone(), z.clone(), z]);
+        let count = 7;
+        let mut sf = SelfField::new(&fluid, 2.0, count);
+        let nm = sf.modes();
+        let value = |i: usize, m: usize, c: usize| (i * 100_000 + m * 6 + c) as f64;
+        for (k, v) in sf.s.iter_mut().enumerate() {
+            *v = std::array::from_fn(|c| value(k / nm, k % nm, c));
+        }
+        for (i, v) in sf.seen.iter_mut().enumerate() {
+            *v = Vec3::new(i as f64, 0.5, -(i as f64));
+        }
+        let perm = [0u32, 2, 1, 5, 3, 6, 4];
+        sf.permute(&perm);
+        for (k, &old) in perm.iter().enumerate() {
+            let old = old as usize;
+            for m in 0..nm {
+                assert_eq!(sf.s[k * nm + m], std::array::from_fn(|c| value(old, m, c)));
+            }
+            assert_eq!(sf.seen[k], Vec3::new(old as f64, 0.5, -(old as f64)));
+        }
+    }
 
     /// The tracked disturbance equals the solver's own response to the particle's force, less
     /// its mean, when the advective term is negligible (a weak force, so u × ω is second

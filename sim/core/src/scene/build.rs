@@ -538,7 +538,7 @@ impl Scene {
             stepper.set_fluid(r.effect);
         }
         stepper.set_dashpot_velocity(time.dashpot_velocity.unwrap_or_default());
-        let sort_every = self.sort_every(time, world.particles.len())?;
+        let sort_every = self.sort_every(time, world.particles.len());
         stepper.set_sort_every(sort_every);
         table.rows.push(Resolved::new(
             "sort_every",
@@ -576,19 +576,12 @@ impl Scene {
     }
 
     /// Steps between reorders into cell order: `[time] sort_every`, by default every 1000 steps
-    /// (LAMMPS' default) from [`SORT_FROM`] particles and never below, nor with a fluid effect,
-    /// whose per-particle coupling state keeps the particles' order.
-    fn sort_every(&self, time: &TimeSpec, n: usize) -> Result<u64, SceneError> {
-        let fluid = self.file.effects.contains_key("fluid");
+    /// (LAMMPS' default) from [`SORT_FROM`] particles and never below.
+    fn sort_every(&self, time: &TimeSpec, n: usize) -> u64 {
         match time.sort_every {
-            Some(k) if k > 0 && fluid => Err(self.err(
-                "time",
-                Some("sort_every"),
-                format!("{k}: a scene with [effects.fluid] keeps the particles' order; allowed: 0"),
-            )),
-            Some(k) => Ok(k),
-            None if n >= SORT_FROM && !fluid => Ok(1000),
-            None => Ok(0),
+            Some(k) => k,
+            None if n >= SORT_FROM => 1000,
+            None => 0,
         }
     }
 

@@ -131,9 +131,9 @@ impl Stepper {
     /// far the run has mixed them. A reorder moves the particles to new indices (their ids go
     /// with them), renames the pairs of the neighbour list and keeps every contact's history;
     /// the trajectory is that of the run without it up to the rounding of the reordered sums
-    /// (and the same bit for bit for any thread count, and across a checkpoint). Not
-    /// with a fluid effect (its per-particle coupling state keeps the old order): the setting is
-    /// ignored then.
+    /// (and the same bit for bit for any thread count, and across a checkpoint). A fluid
+    /// effect's per-particle coupling state (drag, owed impulses, own disturbances) goes with
+    /// its particles.
     pub fn set_sort_every(&mut self, every: u64) {
         self.sort_every = every;
     }
@@ -145,7 +145,7 @@ impl Stepper {
 
     /// Reorders the particles of `world` into cell order ([`Stepper::set_sort_every`]) with
     /// everything of the step that is per particle: the forces, the previous forces an owed
-    /// correction needs, and the contact history of the pair kernel.
+    /// correction needs, the fluid's coupling state and the contact history of the pair kernel.
     fn reorder(&mut self, world: &mut World) {
         let t = Instant::now();
         let mut domain = world.domain;
@@ -158,6 +158,9 @@ impl Stepper {
         world.particles.permute(&perm);
         self.forces.permute(&perm);
         self.old.permute(&perm);
+        if let Some(f) = self.fluid.as_mut() {
+            f.permute(&perm);
+        }
         self.kernel.reorder(&new_of);
         self.timers.sort += t.elapsed();
         self.timers.sorts += 1;
@@ -167,7 +170,6 @@ impl Stepper {
     fn sort_due(&self, world: &World) -> bool {
         self.sort_every > 0
             && world.step.is_multiple_of(self.sort_every)
-            && self.fluid.is_none()
             && world.particles.len() > 1
     }
 
