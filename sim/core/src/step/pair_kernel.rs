@@ -189,7 +189,7 @@ pub struct Pair<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> {
 /// them at this size in a spatially sorted dense packing).
 const CHUNK: usize = 4096;
 
-/// Pairs per block of the two passes over a chunk's pairs (a 5 kB stack buffer).
+/// Pairs per block of the passes over a chunk's pairs (a 7 kB stack buffer).
 const NEAR_BLOCK: usize = 128;
 
 /// A listed pair within the interaction range, found by the first pass over a chunk's pairs.
@@ -202,6 +202,9 @@ struct Near {
     /// Nearest-image separation r = x_i − x_j [m] and the streaming jump of that image.
     sep: Vec3,
     jump: f64,
+    /// |r| and 1/|r|, filled for the near pairs of a block before their forces.
+    dist: f64,
+    inv: f64,
 }
 
 /// A pair force on a particle of a later chunk, added once every chunk is done.
@@ -539,8 +542,24 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     #[inline(always)]
     fn geom_at(&self, p: &Particles, i: usize, j: usize, r: Vec3, jump: f64) -> PairGeom {
         let dist = r.norm();
+        self.geom_with(p, i, j, r, jump, dist, 1.0 / dist)
+    }
+
+    /// [`Self::geom_at`] given |r| and 1/|r|.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn geom_with(
+        &self,
+        p: &Particles,
+        i: usize,
+        j: usize,
+        r: Vec3,
+        jump: f64,
+        dist: f64,
+        inv: f64,
+    ) -> PairGeom {
         // One division for the three components.
-        let n = r * (1.0 / dist);
+        let n = r * inv;
         let l_ref = p.radius[i] + p.radius[j];
         let gap = dist - l_ref;
         let delta = (-gap).max(0.0);
@@ -586,13 +605,13 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         st: &Step,
         i: usize,
         j: usize,
-        sep: Vec3,
-        jump: f64,
+        e: &Near,
         prev: Option<&T::History>,
         next: &mut Vec<T::History>,
     ) -> PairResult<T::Torque> {
         let (p, dt) = (st.p, st.dt);
-        let g = self.geom_at(p, i, j, sep, jump);
+        let (sep, jump) = (e.sep, e.jump);
+        let g = self.geom_with(p, i, j, sep, jump, e.dist, e.inv);
         let mut r = PairResult {
             acts: g.delta > 0.0,
             touching: g.delta > 0.0,
@@ -740,12 +759,9 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 let (sep, jump) = st.domain.min_image_jump(p.pos[i] - p.pos[j]);
                 let was = self.touching[q];
                 let close = self.within_reach(p, i, j, &sep);
-                near[nb] = Near {
-                    q: q as u32,
-                    at,
-                    sep,
-                    jump,
-                };
+                // Field by field: |r| and 1/|r| are filled for the near ones only.
+                let e = &mut near[nb];
+                (e.q, e.at, e.sep, e.jump) = (q as u32, at, sep, jump);
                 nb += close as usize;
                 at += was as u32;
                 seen.ended += (was && !close) as usize;
@@ -760,6 +776,13 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                     }
                 }
             }
+            // The square roots and divisions of the near pairs, in a loop of their own: short
+            // enough that several are in flight at once, where in the force loop each waited
+            // for the last.
+            for e in &mut near[..nb] {
+                e.dist = e.sep.norm();
+                e.inv = 1.0 / e.dist;
+            }
             for e in &near[..nb] {
                 let q = e.q as usize;
                 let k = q - qa;
@@ -767,7 +790,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 // Only a pair touching at the last evaluation has a history (in pair order).
                 let was = self.touching[q];
                 let prev = kept.get(e.at as usize).filter(|_| T::ACTIVE && was);
-                let r = self.pair(st, i, j, e.sep, e.jump, prev, &mut next);
+                let r = self.pair(st, i, j, e, prev, &mut next);
                 if !s.diag.is_empty() {
                     s.diag[k] = r.diag();
                 }
