@@ -79,7 +79,7 @@ fn carried_kicks_give_the_per_step_state_bit_for_bit() {
 fn an_unstable_step_inside_a_call_reports_the_per_step_state() {
     // The overlap guard stops the frictional shear part-way through a call; the owed kick is
     // settled first, so the stopped state is the one of stepping one at a time. Several
-    // bounds, so that some stop falls where the kick was carried (not at a tenth step).
+    // bounds, so that some stop falls where the kick was carried (not at a call's last step).
     let mut carried_stop = false;
     for (bound, dashpot) in [
         (0.004, "half_step"),
@@ -104,7 +104,7 @@ fn an_unstable_step_inside_a_call_reports_the_per_step_state() {
             &many.world,
             &format!("bound {bound}, {dashpot}"),
         );
-        carried_stop |= e1.step % 10 != 0 && e1.step % 64 != 0;
+        carried_stop |= e1.step % 64 != 0;
     }
     assert!(carried_stop, "no stop where a kick was carried");
 }

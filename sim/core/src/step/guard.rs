@@ -1,8 +1,9 @@
 //! Run-time guards: instability is detected, not silently integrated (ARCHITECTURE "Physics").
 //!
-//! Checks after every step: overlap beyond a scene-set bound (δ/l_ref); every 10 steps:
-//! non-finite state;
-//! every `energy_every` steps in a scene without body forces, growth of the total mechanical
+//! Checks after every step: overlap beyond a scene-set bound (δ/l_ref); non-finite velocities
+//! and so positions (read off the fused kick and drift, which writes them all: a velocity made
+//! non-finite by a step's second half-kick is caught by the next step's pass); every
+//! `energy_every` steps in a scene without body forces, growth of the total mechanical
 //! energy (kinetic + pair potential) above its running minimum by more than `energy_growth` times
 //! the kinetic energy at that minimum: such a scene can only lose energy (or keep it, when
 //! elastic), so growth is integration going wrong. On trigger the step returns an
@@ -10,16 +11,12 @@
 
 use super::pair_kernel::PairStats;
 use super::World;
-use crate::par::{light_parts, pieces, Team};
-use crate::state::Particles;
 
 /// Guard settings, from the scene.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GuardConfig {
     /// Largest allowed overlap δ/l_ref (default 0.1).
     pub max_overlap: f64,
-    /// Check non-finite state every this many steps (1 = every step).
-    pub finite_every: u64,
     /// Largest allowed rise of the total energy above its running minimum, as a fraction of the
     /// kinetic energy there (None: no energy check, e.g. with gravity).
     pub energy_growth: Option<f64>,
@@ -31,9 +28,6 @@ impl Default for GuardConfig {
     fn default() -> Self {
         Self {
             max_overlap: 0.1,
-            // NaN never turns finite again, so a check every 10 steps finds it at most 9 steps
-            // late at a tenth of the cost.
-            finite_every: 10,
             energy_growth: None,
             energy_every: 50,
         }
@@ -123,17 +117,13 @@ impl EnergyWatch {
 }
 
 impl GuardConfig {
-    /// Whether the check after step `step` scans the positions and velocities for non-finite
-    /// values.
-    pub(super) fn scans_at(&self, step: u64) -> bool {
-        self.finite_every > 0 && step.is_multiple_of(self.finite_every)
-    }
-
+    /// The checks after step `w.step`, given the pair statistics of its force evaluation and
+    /// whether its kick and drift wrote only finite values.
     pub(super) fn check(
         &self,
-        team: &Team,
         w: &World,
         pairs: &PairStats,
+        finite: bool,
     ) -> Result<(), Instability> {
         if pairs.max_overlap > self.max_overlap {
             let p = &w.particles;
@@ -147,7 +137,7 @@ impl GuardConfig {
                 },
             });
         }
-        if self.scans_at(w.step) && !all_finite(team, &w.particles) {
+        if !finite {
             let p = &w.particles;
             let bad: Vec<u64> = (0..p.len())
                 .filter(|&k| {
@@ -167,23 +157,6 @@ impl GuardConfig {
         }
         Ok(())
     }
-}
-
-/// Whether every position and velocity is finite, piece by piece across the team (each
-/// thread reading the particles it drifted).
-fn all_finite(team: &Team, p: &Particles) -> bool {
-    let n = p.len();
-    let mut ok = true;
-    team.scatter(
-        pieces((&p.pos[..], &p.vel[..]), n, light_parts(team, n)),
-        |(xs, vs)| {
-            xs.iter()
-                .zip(vs)
-                .all(|(x, v)| x.iter().chain(v.iter()).all(|c| c.is_finite()))
-        },
-        |piece| ok &= piece,
-    );
-    ok
 }
 
 #[cfg(test)]

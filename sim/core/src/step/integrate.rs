@@ -88,9 +88,10 @@ fn union<'a>(a: &'a Forces, b: &'a Forces) -> Option<impl Iterator<Item = usize>
 /// again for this step), [`Owed::Correction`] that of [`correct_kick`] (v + (F − F_old)/m Δt/2).
 ///
 /// Returns the kinetic energy those jumps added [J] when `count` asks for it (summed in index
-/// order, so sequential; 0 otherwise) and the largest |v| Δt of the pass [m], the bound on this
+/// order, so sequential; 0 otherwise), the largest |v| Δt of the pass [m], the bound on this
 /// step's displacement that spares the neighbour list its scan (a maximum, so the same for any
-/// thread count).
+/// thread count), and whether every velocity it wrote is finite (the guard's non-finite
+/// check, read off the pass that touches them anyway; x + v Δt stays finite while v does).
 pub(super) fn kick_drift(
     team: &Team,
     p: &mut Particles,
@@ -108,7 +109,7 @@ pub(super) fn kick_drift(
         Some(owed)
     };
     // Counted jumps come with energy counters, which owe nothing.
-    let (fastest, gained) = match (domain.is_sheared(), count) {
+    let (fastest, gained, finite) = match (domain.is_sheared(), count) {
         (true, true) => {
             debug_assert!(matches!(owed, Owed::Nothing), "counted steps owe nothing");
             kick_drift_chunks::<true, true, NONE>(team, p, f, &[], domain, dt)
@@ -119,6 +120,7 @@ pub(super) fn kick_drift(
     Drift {
         gained,
         max_step: fastest.sqrt() * dt,
+        finite,
     }
 }
 
@@ -131,7 +133,7 @@ fn uncounted<const SHEARED: bool>(
     domain: &PeriodicBox,
     dt: f64,
     pass: Option<Owed>,
-) -> (f64, f64) {
+) -> (f64, f64, bool) {
     match pass {
         None => kick_drift_chunks::<SHEARED, false, DRIFT>(team, p, f, &[], domain, dt),
         Some(Owed::Nothing) => {
@@ -184,7 +186,7 @@ fn kick_acting(team: &Team, p: &mut Particles, f: &Forces, dt: f64, owed: Owed) 
 /// v_x of a crossing particle) and per use of the jumps (`COUNT`: their kinetic energy is
 /// summed, in index order on the calling thread) and per owed kick (`OWED`: [`NONE`], [`KICK`],
 /// or [`CORRECTION`] with the old forces `f0`, empty otherwise). Returns the largest |v|² of the
-/// pass and the energy the jumps added (0 unless counted).
+/// pass, the energy the jumps added (0 unless counted) and whether every velocity is finite.
 fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
     team: &Team,
     p: &mut Particles,
@@ -192,7 +194,7 @@ fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
     f0: &[Vec3],
     domain: &PeriodicBox,
     dt: f64,
-) -> (f64, f64) {
+) -> (f64, f64, bool) {
     // Plain slices keep the inner loop plain (no iterator adapters between the loads and the
     // stores); the maximum is the same for any cut, and a counted pass is one piece.
     let n = p.len();
@@ -209,11 +211,11 @@ fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
         &p.mass[..],
         f0,
     );
-    let (mut fastest, mut gained) = (0.0f64, 0.0);
+    let (mut fastest, mut gained, mut finite) = (0.0f64, 0.0, true);
     team.scatter(
         pieces(data, n, parts),
         |(xs, vs, fs, ims, ms, f0s)| {
-            let (mut fastest, mut gained) = (0.0f64, 0.0);
+            let (mut fastest, mut gained, mut squares) = (0.0f64, 0.0, 0.0f64);
             let n = xs.len().min(vs.len()).min(fs.len()).min(ims.len());
             for k in 0..n.min(ms.len()).min(f0s.len()) {
                 let mut v = vs[k];
@@ -226,6 +228,9 @@ fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
                     v += fs[k] * (ims[k] * h);
                 }
                 let s = v.norm_squared();
+                // A NaN or infinity in v makes the sum non-finite (so does a speed past
+                // 1e154 m/s, blown up as surely); one add, no branch.
+                squares += s;
                 if s > fastest {
                     fastest = s;
                 }
@@ -248,14 +253,15 @@ fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
                 }
                 xs[k] = x;
             }
-            (fastest, gained)
+            (fastest, gained, squares.is_finite())
         },
-        |(a, b)| {
+        |(a, b, ok)| {
             fastest = fastest.max(a);
             gained += b;
+            finite &= ok;
         },
     );
-    (fastest, gained)
+    (fastest, gained, finite)
 }
 
 /// What the fused kick and drift report.
@@ -265,6 +271,8 @@ pub(super) struct Drift {
     pub gained: f64,
     /// Largest displacement of the drift, max |v| Δt [m].
     pub max_step: f64,
+    /// Every velocity the pass wrote is finite (and so every position it drifted).
+    pub finite: bool,
 }
 
 /// Replaces a predicted kick by the true one: v += (F_new − F_old)/m Δt/2 (and for ω).

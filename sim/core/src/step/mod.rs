@@ -339,8 +339,8 @@ impl Stepper {
 
     /// `k` velocity-Verlet steps (the last one's report), the same bit for bit as `k` calls
     /// of [`Stepper::step`]. Nothing outside reads the state between them, so at the steps
-    /// where nothing inside does either (no energy counters, no fluid, no guard scan or energy
-    /// check at that step), the second half-kick of v is carried into the next step's fused
+    /// where nothing inside does either (no energy counters, no fluid, no energy check at that
+    /// step), the second half-kick of v is carried into the next step's fused
     /// kick and drift, v + F/m Δt/2 + F/m Δt/2 in the same two roundings (with the predicted
     /// dashpot its correction, v + (F − F_old)/m Δt/2 + F/m Δt/2): one pass over the particles
     /// less per step. An unstable step settles the owed kick before it reports.
@@ -362,10 +362,7 @@ impl Stepper {
     /// at its end reads the full-step velocities.
     fn may_defer_kick(&self, world: &World) -> bool {
         let end = world.step + 1;
-        self.counters.is_none()
-            && self.fluid.is_none()
-            && !self.guard.scans_at(end)
-            && !self.energy_check_at(world, end)
+        self.counters.is_none() && self.fluid.is_none() && !self.energy_check_at(world, end)
     }
 
     /// Adds the owed second half-kick of v (or its correction), if any.
@@ -480,7 +477,7 @@ impl Stepper {
         let t4 = Instant::now();
         let verdict = self
             .guard
-            .check(&self.team, world, &pairs)
+            .check(world, &pairs, drift.finite)
             .and_then(|()| self.check_energy(world));
         if verdict.is_err() {
             self.settle(world);
