@@ -7,9 +7,9 @@ use std::path::PathBuf;
 #[derive(Debug, Parser)]
 #[command(name = "grains", version, about, long_about = None)]
 pub struct Cli {
-    /// Worker threads of the pool the command runs on: the pair loop and, from 32,768
-    /// particles, the kicks and the drift (default: all cores). Results are bit-identical for
-    /// every thread count.
+    /// Worker threads of the pool the command runs on: the pair loop and, from 1,024
+    /// particles, the kicks, the drift and the skin scan (default: all cores). Results are
+    /// bit-identical for every thread count.
     #[arg(long, global = true)]
     pub threads: Option<usize>,
     #[command(flatten)]
