@@ -510,7 +510,8 @@ impl Stepper {
         }
         let p = &world.particles;
         let k = p.kinetic_translational() + p.kinetic_rotational();
-        let e = self.energy(world);
+        // Stepper::energy, with the kinetic passes done once.
+        let e = k + self.kernel.energy(p, &world.domain).total();
         match self.energy.update(e, k, bound) {
             None => Ok(()),
             Some((minimum, kinetic)) => {
