@@ -138,7 +138,7 @@ fn gas_solid(count: usize, sort_every: Option<u64>) -> String {
 }
 
 #[test]
-fn sort_every_defaults_by_size_with_or_without_a_fluid() {
+fn sort_every_defaults_by_size_and_is_asked_for_with_a_fluid() {
     let small = build(&dense(0).replace("sort_every = 0\n", ""));
     assert_eq!(small.stepper.sort_every(), 0, "1,000 particles: no reorder");
     assert_eq!(small.table.get("sort_every"), Some(0.0));
@@ -153,8 +153,14 @@ fn sort_every_defaults_by_size_with_or_without_a_fluid() {
         "4,096 particles: every 1000 steps"
     );
     let fluid = build(&gas_solid(4096, None));
-    assert_eq!(fluid.stepper.sort_every(), 1000, "with a fluid too");
-    assert_eq!(fluid.table.get("sort_every"), Some(1000.0));
+    assert_eq!(fluid.stepper.sort_every(), 0, "not by default with a fluid");
+    assert_eq!(fluid.table.get("sort_every"), Some(0.0));
+    let asked = build(&gas_solid(4096, Some(500)));
+    assert_eq!(
+        asked.stepper.sort_every(),
+        500,
+        "a fluid sorts when asked to"
+    );
 }
 
 #[test]

@@ -576,11 +576,15 @@ impl Scene {
     }
 
     /// Steps between reorders into cell order: `[time] sort_every`, by default every 1000 steps
-    /// (LAMMPS' default) from [`SORT_FROM`] particles and never below.
+    /// (LAMMPS' default) from [`SORT_FROM`] particles and never below, nor with a fluid effect
+    /// unless asked for: there the fluid's work dominates the step, and moving each particle's
+    /// own-disturbance modes with it cost more than the order saved (full-size hcgsf: 2.3 % of
+    /// the step, no gain; README "Cell order").
     fn sort_every(&self, time: &TimeSpec, n: usize) -> u64 {
+        let fluid = self.file.effects.contains_key("fluid");
         match time.sort_every {
             Some(k) => k,
-            None if n >= SORT_FROM => 1000,
+            None if n >= SORT_FROM && !fluid => 1000,
             None => 0,
         }
     }

@@ -134,7 +134,7 @@ pub struct TimeSpec {
     /// Verlet skin in units of the largest diameter, > 0 (default 0.1).
     pub skin: Option<f64>,
     /// Steps between reorders of the particles into cell order, 0 = never (default 1000 from
-    /// 4,096 particles, 0 below).
+    /// 4,096 particles, 0 below and with a fluid effect).
     pub sort_every: Option<u64>,
     /// Velocity the dashpots see: predicted (default, full step) or half_step (as LAMMPS).
     pub dashpot_velocity: Option<crate::step::DashpotVelocity>,
