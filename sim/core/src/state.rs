@@ -169,6 +169,14 @@ pub fn gather<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
     v.extend(perm.iter().map(|&k| old[k as usize]));
 }
 
+/// [`gather`] for a column kept only sometimes: one that is not (empty, or sized for another
+/// set) stays as it is.
+pub fn gather_kept<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
+    if v.len() == perm.len() {
+        gather(v, perm);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -303,14 +303,11 @@ impl FluidEffect {
     /// drag coefficients and each particle's own disturbance go with their particles. The
     /// fluid's grids are the same; only the order of the sums into them changes.
     pub fn permute(&mut self, perm: &[u32]) {
-        for v in [&mut self.drag, &mut self.impulse] {
-            if v.len() == perm.len() {
-                crate::state::gather(v, perm);
-            }
-        }
-        if self.coef.len() == perm.len() {
-            crate::state::gather(&mut self.coef, perm);
-        }
+        // Before the first evaluation they are empty, and stay so.
+        use crate::state::gather_kept;
+        gather_kept(&mut self.drag, perm);
+        gather_kept(&mut self.impulse, perm);
+        gather_kept(&mut self.coef, perm);
         if let Some(sf) = self.self_field.as_mut() {
             sf.permute(perm);
         }

@@ -54,11 +54,7 @@ impl Forces {
     /// holds old particle `perm[k]`); the acting list becomes "any particle".
     pub fn permute(&mut self, perm: &[u32]) {
         // Columns not kept (the torques of a torque-free copy) stay empty.
-        fn apply(v: &mut Vec<Vec3>, perm: &[u32]) {
-            if v.len() == perm.len() {
-                crate::state::gather(v, perm);
-            }
-        }
+        use crate::state::gather_kept as apply;
         apply(&mut self.force, perm);
         apply(&mut self.torque, perm);
         if let Some(k) = self.by_kind.as_mut() {
