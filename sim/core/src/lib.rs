@@ -23,6 +23,7 @@ pub mod fluid;
 pub mod init;
 pub mod neighbours;
 mod par;
+pub mod permutation;
 pub mod rng;
 pub mod scene;
 pub mod state;

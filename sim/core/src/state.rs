@@ -148,32 +148,27 @@ impl Particles {
         mass_weighted_temperature(&self.vel, &self.mass)
     }
 
-    /// Reorders every column by `perm` (new index k holds old particle `perm[k]`); `perm` is a
-    /// permutation of `0..len()`.
-    pub fn permute(&mut self, perm: &[u32]) {
-        gather(&mut self.id, perm);
-        gather(&mut self.species, perm);
-        gather(&mut self.pos, perm);
-        gather(&mut self.vel, perm);
-        gather(&mut self.omega, perm);
-        gather(&mut self.radius, perm);
-        gather(&mut self.mass, perm);
-        gather(&mut self.inv_mass, perm);
-        gather(&mut self.inv_inertia, perm);
+    /// Reorders every column by `perm` (new index k holds old particle `perm.order()[k]`), in
+    /// place; `perm` is of `len()` places.
+    pub fn permute(&mut self, perm: &crate::permutation::Permutation) {
+        perm.apply(&mut self.id);
+        perm.apply(&mut self.species);
+        perm.apply(&mut self.pos);
+        perm.apply(&mut self.vel);
+        perm.apply(&mut self.omega);
+        perm.apply(&mut self.radius);
+        perm.apply(&mut self.mass);
+        perm.apply(&mut self.inv_mass);
+        perm.apply(&mut self.inv_inertia);
     }
 }
 
-/// Reorders one per-particle column by `perm` (new index k holds old entry `perm[k]`).
-pub fn gather<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
-    let old = std::mem::take(v);
-    v.extend(perm.iter().map(|&k| old[k as usize]));
-}
-
-/// [`gather`] for a column kept only sometimes: one that is not (empty, or sized for another
-/// set) stays as it is.
-pub fn gather_kept<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
-    if v.len() == perm.len() {
-        gather(v, perm);
+/// Makes room in `v` for `need` entries in all: when it has less, it is grown to `need` and an
+/// eighth more, so that a need creeping up by a few entries from one rebuild to the next
+/// grows it once in a while rather than every time (buffers kept from step to step).
+pub fn make_room<T>(v: &mut Vec<T>, need: usize) {
+    if v.capacity() < need {
+        v.reserve_exact(need + need / 8 - v.len());
     }
 }
 

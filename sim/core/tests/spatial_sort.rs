@@ -32,7 +32,9 @@ fn build(text: &str) -> Built {
 /// Puts the particles of `b` in a random order (seed `seed`), as a long run leaves them.
 fn scramble(b: &mut Built, seed: u64) {
     let perm = Rng::new(seed).permutation(b.world.particles.len());
-    b.world.particles.permute(&perm);
+    b.world
+        .particles
+        .permute(&grains_core::permutation::Permutation::from_order(&perm));
 }
 
 /// Mean index distance |i − j| of the listed pairs, over N.

@@ -176,7 +176,7 @@ fn build(text: &str) -> anyhow::Result<grains_core::scene::Built> {
 /// Puts the particles in a random order (a fixed seed: every code gets the same one).
 fn scramble(p: &mut grains_core::state::Particles) {
     let perm = grains_core::rng::Rng::new(5).permutation(p.len());
-    p.permute(&perm);
+    p.permute(&grains_core::permutation::Permutation::from_order(&perm));
 }
 
 /// Temperature per mass, Σ m |v' − ⟨v'⟩|² / (3 M), with v' the peculiar velocity when sheared.

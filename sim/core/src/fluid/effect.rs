@@ -298,16 +298,15 @@ impl FluidEffect {
         }
     }
 
-    /// Reorders the particles by `perm` (new index k holds old particle `perm[k]`): the
+    /// Reorders the particles by `perm` (new index k holds old particle `perm.order()[k]`): the
     /// drag of the last evaluation, the impulses owed to the fluid since its last step, the
     /// drag coefficients and each particle's own disturbance go with their particles. The
     /// fluid's grids are the same; only the order of the sums into them changes.
-    pub fn permute(&mut self, perm: &[u32]) {
+    pub fn permute(&mut self, perm: &crate::permutation::Permutation) {
         // Before the first evaluation they are empty, and stay so.
-        use crate::state::gather_kept;
-        gather_kept(&mut self.drag, perm);
-        gather_kept(&mut self.impulse, perm);
-        gather_kept(&mut self.coef, perm);
+        perm.apply_kept(&mut self.drag);
+        perm.apply_kept(&mut self.impulse);
+        perm.apply_kept(&mut self.coef);
         if let Some(sf) = self.self_field.as_mut() {
             sf.permute(perm);
         }

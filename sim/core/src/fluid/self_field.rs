@@ -65,6 +65,8 @@ pub struct SelfField {
     s: Vec<[f64; 6]>,
     /// The self-induced velocity each particle sees until the next fluid step [m/s].
     seen: Vec<Vec3>,
+    /// Scratch of a reorder: one particle's modes.
+    held: Vec<[f64; 6]>,
 }
 
 /// Particles per parallel task (one task holds modes × 48 bytes per particle).
@@ -103,6 +105,7 @@ impl SelfField {
         Self {
             s: vec![[0.0; 6]; particles * modes.len()],
             seen: vec![Vec3::zeros(); particles],
+            held: Vec::new(),
             modes,
             m_max,
             n,
@@ -222,35 +225,14 @@ impl SelfField {
         self.seen = seen;
     }
 
-    /// Reorders the particles by `perm` (new index k holds old particle `perm[k]`), each
-    /// with its modes and the velocity it sees. In place, cycle by cycle through one
+    /// Reorders the particles by `perm` (new index k holds old particle `perm.order()[k]`),
+    /// each with its modes and the velocity it sees. In place, cycle by cycle through one
     /// particle's modes: the modes of a large box hold tens of kilobytes per particle, and a
     /// copy would double them.
-    pub fn permute(&mut self, perm: &[u32]) {
+    pub fn permute(&mut self, perm: &crate::permutation::Permutation) {
         let nm = self.modes.len();
-        let mut done = vec![false; perm.len()];
-        let mut held = Vec::with_capacity(nm);
-        for start in 0..perm.len() {
-            if done[start] || perm[start] as usize == start {
-                continue;
-            }
-            // Slot `start` is filled from perm[start], that slot from its source, ... until
-            // the source is `start` again, whose modes were set aside.
-            held.clear();
-            held.extend_from_slice(&self.s[start * nm..(start + 1) * nm]);
-            let mut to = start;
-            loop {
-                done[to] = true;
-                let from = perm[to] as usize;
-                if from == start {
-                    self.s[to * nm..(to + 1) * nm].copy_from_slice(&held);
-                    break;
-                }
-                self.s.copy_within(from * nm..(from + 1) * nm, to * nm);
-                to = from;
-            }
-        }
-        crate::state::gather(&mut self.seen, perm);
+        perm.apply_blocks(&mut self.s, nm, &mut self.held);
+        perm.apply(&mut self.seen);
     }
 
     /// The state a checkpoint stores, per particle: ŝ of each mode (re, im of x, y, z), then
@@ -321,7 +303,7 @@ mod tests {
             *v = Vec3::new(i as f64, 0.5, -(i as f64));
         }
         let perm = [0u32, 2, 1, 5, 3, 6, 4];
-        sf.permute(&perm);
+        sf.permute(&crate::permutation::Permutation::from_order(&perm));
         for (k, &old) in perm.iter().enumerate() {
             let old = old as usize;
             for m in 0..nm {

@@ -6,7 +6,10 @@
 use crate::domain::PeriodicBox;
 use crate::state::Vec3;
 
-/// Particles binned into a grid of cells at least `min_cell` wide.
+/// Particles binned into a grid of cells at least `min_cell` wide. The buffers are kept from
+/// one binning to the next ([`Self::rebin`]), so a rebuild of the neighbour list allocates
+/// nothing once they have their size.
+#[derive(Debug, Clone, Default)]
 pub(crate) struct CellGrid {
     nc: [usize; 3],
     /// Image offset of the box above in cells (0 without shear), and whether the box slides.
@@ -19,13 +22,24 @@ pub(crate) struct CellGrid {
     cell_of: Vec<u32>,
 }
 
+/// Most cells a sheared stencil visits when the box is at least three cells high: three
+/// planes of three rows, of which the two across the sliding boundary span four cells.
+const SHEARED_STENCIL: usize = 3 * (3 + 4 + 4);
+
 impl CellGrid {
-    /// Bins `pos` into cells no narrower than `min_cell`, with at most about 4 cells per particle
-    /// (coarser cells are always correct, only slower). In a dilute gas the cap binds: at 2
-    /// cells per particle the 19,683-sphere bench gas had cells 1.56 d wide for a range of
-    /// 1.2 d and 16 candidates per particle; at 4, 1.22 d and 8, and a colliding-gas step
-    /// 7–13 % faster (the rebuilds were a fifth of it).
+    /// Bins `pos` into cells no narrower than `min_cell` (see [`Self::rebin`]).
     pub fn build(pos: &[Vec3], domain: &PeriodicBox, min_cell: f64) -> Self {
+        let mut g = Self::default();
+        g.rebin(pos, domain, min_cell);
+        g
+    }
+
+    /// Bins `pos` into cells no narrower than `min_cell`, with at most about 4 cells per
+    /// particle (coarser cells are always correct, only slower), in the buffers of the last
+    /// binning. In a dilute gas the cap binds: at 2 cells per particle the 19,683-sphere bench
+    /// gas had cells 1.56 d wide for a range of 1.2 d and 16 candidates per particle; at 4,
+    /// 1.22 d and 8, and a colliding-gas step 7–13 % faster (the rebuilds were a fifth of it).
+    pub fn rebin(&mut self, pos: &[Vec3], domain: &PeriodicBox, min_cell: f64) {
         let l = domain.lengths();
         let mut nc = [0usize; 3];
         for k in 0..3 {
@@ -38,42 +52,49 @@ impl CellGrid {
             }
         }
         let ncell = nc[0] * nc[1] * nc[2];
-        let cell_of: Vec<u32> = pos
-            .iter()
-            .map(|x| {
-                let mut c = [0usize; 3];
-                for k in 0..3 {
-                    c[k] = ((x[k] / l[k] * nc[k] as f64) as usize).min(nc[k] - 1);
-                }
-                ((c[2] * nc[1] + c[1]) * nc[0] + c[0]) as u32
-            })
-            .collect();
-        let mut start = vec![0u32; ncell + 1];
-        for &c in &cell_of {
+        self.cell_of.clear();
+        self.cell_of.extend(pos.iter().map(|x| {
+            let mut c = [0usize; 3];
+            for k in 0..3 {
+                c[k] = ((x[k] / l[k] * nc[k] as f64) as usize).min(nc[k] - 1);
+            }
+            ((c[2] * nc[1] + c[1]) * nc[0] + c[0]) as u32
+        }));
+        // Counting sort: start[c + 1] first counts cell c, then is the end of cell c; the
+        // members are placed from the back so that each cell keeps index order.
+        let start = &mut self.start;
+        start.clear();
+        start.resize(ncell + 1, 0);
+        for &c in &self.cell_of {
             start[c as usize + 1] += 1;
         }
         for c in 0..ncell {
             start[c + 1] += start[c];
         }
-        let mut fill = start.clone();
-        let mut members = vec![0u32; pos.len()];
-        for (i, &c) in cell_of.iter().enumerate() {
-            members[fill[c as usize] as usize] = i as u32;
-            fill[c as usize] += 1;
+        self.members.clear();
+        self.members.resize(pos.len(), 0);
+        for (i, &c) in self.cell_of.iter().enumerate().rev() {
+            let end = &mut start[c as usize + 1];
+            *end -= 1;
+            self.members[*end as usize] = i as u32;
         }
-        Self {
-            nc,
-            shift: domain.offset() / l.x * nc[0] as f64,
-            sheared: domain.is_sheared(),
-            start,
-            members,
-            cell_of,
-        }
+        // start[c + 1] now holds the start of cell c; shift back by one.
+        start.copy_within(1..=ncell, 0);
+        start[ncell] = pos.len() as u32;
+        self.nc = nc;
+        self.shift = domain.offset() / l.x * nc[0] as f64;
+        self.sheared = domain.is_sheared();
+    }
+
+    /// Heap memory of the grid [bytes].
+    pub fn heap_bytes(&self) -> usize {
+        (self.start.capacity() + self.members.capacity() + self.cell_of.capacity())
+            * std::mem::size_of::<u32>()
     }
 
     /// The particles cell by cell (cells numbered x fastest), each cell's in index order.
-    pub fn into_members(self) -> Vec<u32> {
-        self.members
+    pub fn members(&self) -> &[u32] {
+        &self.members
     }
 
     /// Calls `f(j)` for every particle in the cells around particle `i`'s cell, each cell once.
@@ -89,17 +110,37 @@ impl CellGrid {
         let c = self.cell_of[i] as usize;
         let [nx, ny, nz] = self.nc;
         let (cx, cy, cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
-        let mut cells: Vec<usize> = Vec::with_capacity(48);
-        let zs: &[isize] = if nz < 3 { &[0, 1] } else { &[-1, 0, 1] };
-        for &dz in zs {
-            let z = (cz as isize + dz).rem_euclid(nz as isize) as usize;
-            if ny < 3 {
-                // Every row is both a direct and a sliding neighbour: search the whole plane.
-                for y in 0..ny {
-                    cells.extend((0..nx).map(|x| (z * ny + y) * nx + x));
-                }
-                continue;
+        // The planes (each once: a box one or two cells deep has fewer than three).
+        let mut zs = [0usize; 3];
+        let mut planes = 0;
+        let dz: &[isize] = if nz < 3 { &[0, 1] } else { &[-1, 0, 1] };
+        for &d in dz {
+            let z = (cz as isize + d).rem_euclid(nz as isize) as usize;
+            if !zs[..planes].contains(&z) {
+                zs[planes] = z;
+                planes += 1;
             }
+        }
+        zs[..planes].sort_unstable();
+        let mut visit = |cell: usize| {
+            let (a, b) = (self.start[cell] as usize, self.start[cell + 1] as usize);
+            for &j in &self.members[a..b] {
+                f(j);
+            }
+        };
+        if ny < 3 {
+            // Every row is both a direct and a sliding neighbour: search the whole planes.
+            for &z in &zs[..planes] {
+                for cell in z * ny * nx..(z + 1) * ny * nx {
+                    visit(cell);
+                }
+            }
+            return;
+        }
+        // The cells of the stencil, sorted and each once, on the stack.
+        let mut cells = [0usize; SHEARED_STENCIL];
+        let mut k = 0;
+        for &z in &zs[..planes] {
             for dy in [-1isize, 0, 1] {
                 let yy = cy as isize + dy;
                 let y = yy.rem_euclid(ny as isize) as usize;
@@ -112,26 +153,29 @@ impl CellGrid {
                 } else {
                     None
                 };
+                let mut push = |cell: usize| {
+                    cells[k] = cell;
+                    k += 1;
+                };
                 match centre {
-                    None if nx < 3 => cells.extend((0..nx).map(|x| row + x)),
-                    None => cells.extend(
-                        [-1isize, 0, 1]
-                            .iter()
-                            .map(|&dx| row + (cx as isize + dx).rem_euclid(nx as isize) as usize),
-                    ),
-                    Some(_) if nx <= 4 => cells.extend((0..nx).map(|x| row + x)),
-                    Some(m) => cells.extend(
-                        (-1..=2).map(|dx| row + (m as isize + dx).rem_euclid(nx as isize) as usize),
-                    ),
+                    None if nx < 3 => (0..nx).for_each(|x| push(row + x)),
+                    None => [-1isize, 0, 1].iter().for_each(|&dx| {
+                        push(row + (cx as isize + dx).rem_euclid(nx as isize) as usize)
+                    }),
+                    Some(_) if nx <= 4 => (0..nx).for_each(|x| push(row + x)),
+                    Some(m) => (-1..=2).for_each(|dx| {
+                        push(row + (m as isize + dx).rem_euclid(nx as isize) as usize)
+                    }),
                 }
             }
         }
+        let cells = &mut cells[..k];
         cells.sort_unstable();
-        cells.dedup();
-        for cell in cells {
-            let (a, b) = (self.start[cell] as usize, self.start[cell + 1] as usize);
-            for &j in &self.members[a..b] {
-                f(j);
+        let mut last = usize::MAX;
+        for &cell in cells.iter() {
+            if cell != last {
+                visit(cell);
+                last = cell;
             }
         }
     }

@@ -14,4 +14,4 @@ mod verlet;
 
 pub use order::{inverse, spatial_order};
 pub use pairs::fold_pairs_within;
-pub use verlet::{VerletList, NO_PAIR};
+pub use verlet::{VerletList, NO_PAIR, SWAPPED};

@@ -14,7 +14,7 @@ use crate::state::Vec3;
 /// cell's neighbours are the cells next to it) numbered x fastest; within a cell in their
 /// current order. Entry k is the index of the particle that goes to place k.
 pub fn spatial_order(pos: &[Vec3], domain: &PeriodicBox, cell: f64) -> Vec<u32> {
-    CellGrid::build(pos, domain, cell).into_members()
+    CellGrid::build(pos, domain, cell).members().to_vec()
 }
 
 /// The inverse of the order `perm`: entry k is the new place of particle k.

@@ -4,10 +4,14 @@
 use super::cells::CellGrid;
 use crate::domain::PeriodicBox;
 use crate::par::{light_parts, pieces, Team};
-use crate::state::Vec3;
+use crate::permutation::Permutation;
+use crate::state::{make_room, Vec3};
 
 /// Marker for "no old pair" in the rebuild map.
 pub const NO_PAIR: u32 = u32::MAX;
+
+/// Bit of an entry of the reorder map set when the pair's particles swapped order.
+pub const SWAPPED: u32 = 1 << 31;
 
 /// Verlet half list with skin.
 #[derive(Debug, Clone, Default)]
@@ -33,6 +37,15 @@ pub struct VerletList {
     pos_at_build: Vec<Vec3>,
     /// Lees-Edwards image offset at the build [m] (0 without shear).
     offset_at_build: f64,
+    /// The cells of the last build (or cell order), buffers kept.
+    grid: CellGrid,
+    /// Per piece of a build, the rows found (the j of each pair, then the count of each row).
+    found: Vec<(Vec<u32>, Vec<u32>)>,
+    /// Scratch of a reorder: per new pair the old one, the new rows' second particles and
+    /// starts.
+    map: Vec<u32>,
+    spare: Vec<u32>,
+    spare_row: Vec<u32>,
     /// Largest listed centre distance at the build, 2 r_max + reach + skin [m].
     range_at_build: f64,
     /// Number of builds so far.
@@ -94,8 +107,17 @@ impl VerletList {
             + self.pj.capacity()
             + self.row.capacity()
             + self.rev.capacity()
-            + self.rev_start.capacity())
+            + self.rev_start.capacity()
+            + self.map.capacity()
+            + self.spare.capacity()
+            + self.spare_row.capacity())
             * size_of::<u32>()
+            + self
+                .found
+                .iter()
+                .map(|(js, counts)| (js.capacity() + counts.capacity()) * size_of::<u32>())
+                .sum::<usize>()
+            + self.grid.heap_bytes()
             + self.pos_at_build.capacity() * size_of::<Vec3>()
     }
 
@@ -174,52 +196,85 @@ impl VerletList {
         d2 > lim
     }
 
-    /// Follows a reorder of the particles, `new_of[k]` the new index of old particle k: the same
-    /// pairs, renamed, in list order again (a pair whose particles swapped order is listed the
-    /// other way round), and the positions of the last build moved with their particles, so
-    /// that the skin test goes on as if nothing had happened. Returns, for each pair in the new
-    /// order, its index in the old list and whether its particles swapped. O(pairs), no search.
-    pub fn permute(&mut self, new_of: &[u32]) -> Vec<(u32, bool)> {
+    /// Follows a reorder of the particles `perm`: the same pairs, renamed, in list order
+    /// again (a pair whose particles swapped order is listed the other way round), and the
+    /// positions of the last build moved with their particles, so that the skin test goes on
+    /// as if nothing had happened. Before the list is complete, `carry(map, row)` is given,
+    /// for each pair in the new order, its index in the old list, with [`SWAPPED`] set when
+    /// its particles swapped, and the new row starts. O(pairs), no search, and no allocation
+    /// once the scratch has its size.
+    pub fn permute(&mut self, perm: &Permutation, carry: impl FnOnce(&[u32], &[u32])) {
+        let new_of = perm.new_of();
         let n = new_of.len();
-        let mut row = vec![0u32; n + 1];
-        for (i, j) in self.pairs() {
+        let pairs = self.len();
+        // Rows by counting sort: the count of each row, then its end, then (placing the
+        // pairs from the back) its start.
+        let row = &mut self.spare_row;
+        row.clear();
+        row.resize(n + 1, 0);
+        for (&i, &j) in self.pi.iter().zip(&self.pj) {
             let (a, b) = (new_of[i as usize], new_of[j as usize]);
             row[a.min(b) as usize + 1] += 1;
         }
         for k in 0..n {
             row[k + 1] += row[k];
         }
-        // (second particle, old pair, swapped) per new pair, rows filled by counting sort.
-        let mut fill = row.clone();
-        let mut slot = vec![(0u32, 0u32, false); self.len()];
-        for (q, (i, j)) in self.pairs().enumerate() {
-            let (a, b) = (new_of[i as usize], new_of[j as usize]);
-            let (lo, hi) = (a.min(b), a.max(b));
-            slot[fill[lo as usize] as usize] = (hi, q as u32, a > b);
-            fill[lo as usize] += 1;
+        self.spare.clear();
+        self.spare.resize(pairs, 0);
+        self.map.clear();
+        self.map.resize(pairs, 0);
+        for q in (0..pairs).rev() {
+            let (a, b) = (new_of[self.pi[q] as usize], new_of[self.pj[q] as usize]);
+            let end = &mut row[a.min(b) as usize + 1];
+            *end -= 1;
+            self.spare[*end as usize] = a.max(b);
+            self.map[*end as usize] = q as u32 | if a > b { SWAPPED } else { 0 };
         }
+        row.copy_within(1..=n, 0);
+        row[n] = pairs as u32;
+        // Each row ascending in its second particle (rows are short: insertion sort, carrying
+        // the map along).
         for i in 0..n {
-            slot[row[i] as usize..row[i + 1] as usize].sort_unstable_by_key(|e| e.0);
-        }
-        self.pi.clear();
-        self.pj.clear();
-        for i in 0..n {
-            for e in &slot[row[i] as usize..row[i + 1] as usize] {
-                self.pi.push(i as u32);
-                self.pj.push(e.0);
+            let (s, e) = (row[i] as usize, row[i + 1] as usize);
+            for k in s + 1..e {
+                let (j, m) = (self.spare[k], self.map[k]);
+                let mut t = k;
+                while t > s && self.spare[t - 1] > j {
+                    self.spare[t] = self.spare[t - 1];
+                    self.map[t] = self.map[t - 1];
+                    t -= 1;
+                }
+                self.spare[t] = j;
+                self.map[t] = m;
             }
         }
-        self.row = row;
+        std::mem::swap(&mut self.pj, &mut self.spare);
+        std::mem::swap(&mut self.row, &mut self.spare_row);
+        carry(&self.map, &self.row);
+        self.pi.clear();
+        for i in 0..n {
+            let c = (self.row[i + 1] - self.row[i]) as usize;
+            self.pi.extend(std::iter::repeat_n(i as u32, c));
+        }
         self.rev.clear();
         self.rev_start.clear();
         if self.pos_at_build.len() == n {
-            let old = std::mem::take(&mut self.pos_at_build);
-            self.pos_at_build = vec![Vec3::zeros(); n];
-            for (k, x) in old.into_iter().enumerate() {
-                self.pos_at_build[new_of[k] as usize] = x;
-            }
+            perm.apply(&mut self.pos_at_build);
         }
-        slot.into_iter().map(|(_, q, s)| (q, s)).collect()
+    }
+
+    /// Puts into `into` the particles in cell order, cells of the list's range for spheres of
+    /// largest radius `r_max` (so that one cell's neighbours are the cells next to it),
+    /// numbered x fastest; within a cell in their current order (the grid's buffers kept).
+    pub fn cell_order(
+        &mut self,
+        pos: &[Vec3],
+        domain: &PeriodicBox,
+        r_max: f64,
+        into: &mut Permutation,
+    ) {
+        self.grid.rebin(pos, domain, self.range(r_max));
+        into.set_order(self.grid.members());
     }
 
     /// Builds the transposed index of the current list, if it is not built yet: by counting
@@ -229,46 +284,62 @@ impl VerletList {
         if self.rev_start.len() == n + 1 {
             return;
         }
-        let mut rev_start = vec![0u32; n + 1];
+        let start = &mut self.rev_start;
+        start.clear();
+        start.resize(n + 1, 0);
         for &j in &self.pj {
-            rev_start[j as usize + 1] += 1;
+            start[j as usize + 1] += 1;
         }
         for k in 0..n {
-            rev_start[k + 1] += rev_start[k];
+            start[k + 1] += start[k];
         }
-        let mut fill = rev_start.clone();
-        let mut rev = vec![0u32; self.pj.len()];
-        for (p, &j) in self.pj.iter().enumerate() {
-            rev[fill[j as usize] as usize] = p as u32;
-            fill[j as usize] += 1;
+        self.rev.clear();
+        self.rev.resize(self.pj.len(), 0);
+        for (p, &j) in self.pj.iter().enumerate().rev() {
+            let end = &mut start[j as usize + 1];
+            *end -= 1;
+            self.rev[*end as usize] = p as u32;
         }
-        self.rev = rev;
-        self.rev_start = rev_start;
+        start.copy_within(1..=n, 0);
+        start[n] = self.pj.len() as u32;
     }
 
-    /// Rebuilds the list. Returns, for each new pair, the index of the same pair in the old list
-    /// or [`NO_PAIR`].
-    /// The rows are found piece by piece across `team` (each thread the particles it drifts).
+    /// Rebuilds the list. Before the list is complete, `carry(map, row)` is given, for each
+    /// new pair, the index of the same pair in the old list or [`NO_PAIR`], and the new row
+    /// starts.
+    /// The rows are found piece by piece across `team` (each thread the particles it drifts),
+    /// into buffers kept from build to build.
     pub fn build(
         &mut self,
         team: &Team,
         pos: &[Vec3],
         radius: &[f64],
         domain: &PeriodicBox,
-    ) -> Vec<u32> {
+        carry: impl FnOnce(&[u32], &[u32]),
+    ) {
         let n = pos.len();
         let r_max = radius.iter().copied().fold(0.0, f64::max);
         let range = self.reach + self.skin;
-        let grid = CellGrid::build(pos, domain, self.range(r_max));
+        let cell = self.range(r_max);
+        self.grid.rebin(pos, domain, cell);
         // Rows of pieces of particles, each piece one flat buffer (no allocation per
         // particle): the j > i in range, ascending, and the count of each row. A row does not
         // depend on the piece it is found in.
-        let mut blocks: Vec<(Vec<u32>, Vec<u32>)> = Vec::with_capacity(team.parts());
+        let parts = light_parts(team, n);
+        self.found
+            .resize_with(parts.max(self.found.len()), Default::default);
+        let (grid, old_row) = (&self.grid, &self.row);
         team.scatter(
-            pieces(0..n, n, light_parts(team, n)),
-            |is: std::ops::Range<usize>| {
-                let mut js = Vec::new();
-                let mut counts = Vec::with_capacity(is.len());
+            pieces(0..n, n, parts).zip(self.found.iter_mut()),
+            |(is, (js, counts)): (std::ops::Range<usize>, &mut (Vec<u32>, Vec<u32>))| {
+                js.clear();
+                counts.clear();
+                make_room(counts, is.len());
+                // Room for as many pairs as the old list had here.
+                if old_row.len() == n + 1 {
+                    let old = (old_row[is.end] - old_row[is.start]) as usize;
+                    make_room(js, old);
+                }
                 for i in is {
                     let s0 = js.len();
                     grid.for_each_near(i, |j| {
@@ -284,60 +355,67 @@ impl VerletList {
                     js[s0..].sort_unstable();
                     counts.push((js.len() - s0) as u32);
                 }
-                (js, counts)
             },
-            |b| blocks.push(b),
+            |()| {},
         );
-        let rows = blocks.iter().flat_map(|(js, counts)| {
-            counts.iter().scan(0usize, move |at, &c| {
-                let r = &js[*at..*at + c as usize];
-                *at += c as usize;
-                Some(r)
+        let found = &self.found[..parts];
+        let rows = || {
+            found.iter().flat_map(|(js, counts)| {
+                counts.iter().scan(0usize, move |at, &c| {
+                    let r = &js[*at..*at + c as usize];
+                    *at += c as usize;
+                    Some(r)
+                })
             })
-        });
-
-        let old_row = std::mem::take(&mut self.row);
-        let old_pj = std::mem::take(&mut self.pj);
-        let mut row = Vec::with_capacity(n + 1);
-        row.push(0u32);
-        let total: usize = blocks.iter().map(|(js, _)| js.len()).sum();
-        let mut pi = Vec::with_capacity(total);
-        let mut pj = Vec::with_capacity(total);
-        let mut map = Vec::with_capacity(total);
-        for (i, js) in rows.enumerate() {
-            // Merge-join with the old row of i (both sorted) to carry history over.
-            let (mut a, b) = if old_row.len() == n + 1 {
-                (old_row[i] as usize, old_row[i + 1] as usize)
+        };
+        // Each new pair's old index, by a merge-join of each new row with the old one (both
+        // sorted), before the old list is overwritten; in the buffer of the first particles,
+        // which the merge does not read, until `carry` has seen it.
+        let old_rows = self.row.len() == n + 1;
+        let total: usize = found.iter().map(|(js, _)| js.len()).sum();
+        let map = &mut self.pi;
+        map.clear();
+        make_room(map, total);
+        for (i, js) in rows().enumerate() {
+            let (mut a, b) = if old_rows {
+                (self.row[i] as usize, self.row[i + 1] as usize)
             } else {
                 (0, 0)
             };
             for &j in js {
-                while a < b && old_pj[a] < j {
+                while a < b && self.pj[a] < j {
                     a += 1;
                 }
-                map.push(if a < b && old_pj[a] == j {
+                map.push(if a < b && self.pj[a] == j {
                     a as u32
                 } else {
                     NO_PAIR
                 });
-                pi.push(i as u32);
-                pj.push(j);
             }
-            row.push(pi.len() as u32);
         }
-
-        self.pi = pi;
-        self.pj = pj;
-        self.row = row;
+        self.pj.clear();
+        make_room(&mut self.pj, total);
+        self.row.clear();
+        make_room(&mut self.row, n + 1);
+        self.row.push(0);
+        for js in rows() {
+            self.pj.extend_from_slice(js);
+            self.row.push(self.pj.len() as u32);
+        }
+        carry(&self.pi, &self.row);
+        self.pi.clear();
+        for i in 0..n {
+            let c = (self.row[i + 1] - self.row[i]) as usize;
+            self.pi.extend(std::iter::repeat_n(i as u32, c));
+        }
         self.rev.clear();
         self.rev_start.clear();
         self.pos_at_build.clear();
         self.pos_at_build.extend_from_slice(pos);
         self.offset_at_build = domain.offset();
-        self.range_at_build = self.range(r_max);
+        self.range_at_build = cell;
         self.moved = 0.0;
         self.builds += 1;
-        map
     }
 }
 
@@ -387,16 +465,19 @@ mod tests {
         let domain = PeriodicBox::cube(l).unwrap();
         let (pos, radius) = spheres(&mut uniform(77), l, n, (0.3, 0.2));
         let mut vl = VerletList::new(0.1, 0.2);
-        vl.build(&Team::default(), &pos, &radius, &domain);
+        vl.build(&Team::default(), &pos, &radius, &domain, |_, _| {});
         let old: Vec<(u32, u32)> = vl.pairs().collect();
         // A random permutation: perm[k] is the old particle at place k.
         let perm = crate::rng::Rng::new(4).permutation(n);
         let new_of = crate::neighbours::inverse(&perm);
-        let map = vl.permute(&new_of);
+        let mut map = Vec::new();
+        vl.permute(&Permutation::from_order(&perm), |m, _| {
+            map.extend(m.iter().map(|&m| (m & !SWAPPED, m & SWAPPED != 0)))
+        });
         let pos2: Vec<Vec3> = perm.iter().map(|&o| pos[o as usize]).collect();
         let rad2: Vec<f64> = perm.iter().map(|&o| radius[o as usize]).collect();
         let mut fresh = VerletList::new(0.1, 0.2);
-        fresh.build(&Team::default(), &pos2, &rad2, &domain);
+        fresh.build(&Team::default(), &pos2, &rad2, &domain, |_, _| {});
         assert_eq!(vl.pi, fresh.pi);
         assert_eq!(vl.pj, fresh.pj);
         assert_eq!(vl.row, fresh.row);
@@ -423,7 +504,7 @@ mod tests {
             let domain = PeriodicBox::cube(l).unwrap();
             let (pos, radius) = spheres(&mut rnd, l, n, (0.2, 0.4));
             let mut vl = VerletList::new(0.3, 0.2);
-            vl.build(&Team::default(), &pos, &radius, &domain);
+            vl.build(&Team::default(), &pos, &radius, &domain, |_, _| {});
             vl.build_transposed();
             let got: Vec<(u32, u32)> = vl.pi.iter().copied().zip(vl.pj.iter().copied()).collect();
             assert_eq!(got, brute(&pos, &radius, &domain, 0.5), "box {l}");
@@ -433,8 +514,9 @@ mod tests {
                 }
             }
             // A second build maps every pair to itself.
-            let map = vl.build(&Team::default(), &pos, &radius, &domain);
-            assert!(map.iter().enumerate().all(|(a, &b)| a as u32 == b));
+            vl.build(&Team::default(), &pos, &radius, &domain, |map, _| {
+                assert!(map.iter().enumerate().all(|(a, &b)| a as u32 == b))
+            });
         }
     }
 
@@ -448,7 +530,7 @@ mod tests {
                 domain.set_time(t * l);
                 let (pos, radius) = spheres(&mut rnd, l, n, (0.2, 0.3));
                 let mut vl = VerletList::new(0.2, 0.2);
-                vl.build(&Team::default(), &pos, &radius, &domain);
+                vl.build(&Team::default(), &pos, &radius, &domain, |_, _| {});
                 let got: Vec<(u32, u32)> =
                     vl.pi.iter().copied().zip(vl.pj.iter().copied()).collect();
                 assert_eq!(
@@ -518,7 +600,7 @@ mod tests {
                     lab_start.clone_from(&pos);
                 }
                 if vl.needs_rebuild(&Team::default(), &pos, &domain) {
-                    vl.build(&Team::default(), &pos, &radius, &domain);
+                    vl.build(&Team::default(), &pos, &radius, &domain, |_, _| {});
                     rebuilds += 1;
                     continue;
                 }
@@ -574,8 +656,8 @@ mod tests {
             let b = scanned.needs_rebuild(&Team::default(), &pos, &domain);
             assert_eq!(a, b, "step {step}: bound says {a}, scan says {b}");
             if a {
-                bounded.build(&Team::default(), &pos, &radius, &domain);
-                scanned.build(&Team::default(), &pos, &radius, &domain);
+                bounded.build(&Team::default(), &pos, &radius, &domain, |_, _| {});
+                scanned.build(&Team::default(), &pos, &radius, &domain, |_, _| {});
                 rebuilds += 1;
                 continue;
             }

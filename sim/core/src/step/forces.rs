@@ -15,6 +15,19 @@ pub struct Forces {
     /// (ascending), so a kick needs to visit only those: in a dilute gas most particles are
     /// between collisions at any instant. `None`: any particle may carry a force.
     pub acting: Option<Vec<u32>>,
+    /// The buffer of the last list while there is none (so that listing again allocates
+    /// nothing).
+    spare: Spare,
+}
+
+/// A buffer kept for reuse; its content means nothing (equal to any other).
+#[derive(Debug, Clone, Default)]
+struct Spare(Vec<u32>);
+
+impl PartialEq for Spare {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// Per-particle forces split by [`crate::effects::ForceKind`] [N].
@@ -47,16 +60,45 @@ impl Forces {
                 hydro: z(),
             }),
             acting: Some(Vec::new()),
+            spare: Spare::default(),
         }
     }
 
+    /// Any particle may carry a force from now on (the list's buffer is kept).
+    pub fn unlist(&mut self) {
+        if let Some(v) = self.acting.take() {
+            self.spare.0 = v;
+        }
+    }
+
+    /// Lists the acting particles as `list` when `keep`, else drops the listing (keeping the
+    /// buffer).
+    pub(crate) fn set_acting(&mut self, list: Vec<u32>, keep: bool) {
+        if keep {
+            self.acting = Some(list);
+        } else {
+            self.acting = None;
+            self.spare.0 = list;
+        }
+    }
+
+    /// An empty buffer for a new list: the last list's, if any.
+    pub(crate) fn list_buffer(&mut self) -> Vec<u32> {
+        let mut v = self
+            .acting
+            .take()
+            .unwrap_or_else(|| std::mem::take(&mut self.spare.0));
+        v.clear();
+        v
+    }
+
     /// Reorders the per-particle forces like [`crate::state::Particles::permute`] (new index k
-    /// holds old particle `perm[k]`); the acting list becomes "any particle".
-    pub fn permute(&mut self, perm: &[u32]) {
+    /// holds old particle `perm.order()[k]`); the acting list becomes "any particle".
+    pub fn permute(&mut self, perm: &crate::permutation::Permutation) {
         // Columns not kept (the torques of a torque-free copy) stay empty.
-        use crate::state::gather_kept as apply;
-        apply(&mut self.force, perm);
-        apply(&mut self.torque, perm);
+        let apply = |v: &mut Vec<Vec3>| perm.apply_kept(v);
+        apply(&mut self.force);
+        apply(&mut self.torque);
         if let Some(k) = self.by_kind.as_mut() {
             for v in [
                 &mut k.contact,
@@ -65,10 +107,10 @@ impl Forces {
                 &mut k.body,
                 &mut k.hydro,
             ] {
-                apply(v, perm);
+                apply(v);
             }
         }
-        self.acting = None;
+        self.unlist();
     }
 
     /// The particles that may carry a force: all (`None`), or the ascending list.
@@ -104,7 +146,14 @@ impl Forces {
                 if torques {
                     self.torque.clone_from(&src.torque);
                 }
-                self.acting.clone_from(&src.acting);
+                match src.acting.as_deref() {
+                    Some(theirs) => {
+                        let mut v = self.list_buffer();
+                        v.extend_from_slice(theirs);
+                        self.acting = Some(v);
+                    }
+                    None => self.unlist(),
+                }
             }
         }
     }
@@ -120,6 +169,7 @@ impl Forces {
                 .acting
                 .as_ref()
                 .map_or(0, |l| l.capacity() * std::mem::size_of::<u32>())
+            + self.spare.0.capacity() * std::mem::size_of::<u32>()
             + self.by_kind.as_ref().map_or(0, |k| {
                 v(&k.contact) + v(&k.cohesion) + v(&k.friction) + v(&k.body) + v(&k.hydro)
             })

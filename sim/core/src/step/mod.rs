@@ -96,6 +96,8 @@ pub struct Stepper {
     owed: bool,
     /// Steps between reorders of the particles into cell order (0: never).
     sort_every: u64,
+    /// The last reorder into cell order (buffers kept from reorder to reorder).
+    order: crate::permutation::Permutation,
 }
 
 impl Stepper {
@@ -123,6 +125,7 @@ impl Stepper {
             team: Team::default(),
             owed: false,
             sort_every: 0,
+            order: Default::default(),
         }
     }
 
@@ -150,18 +153,16 @@ impl Stepper {
         let t = Instant::now();
         let mut domain = world.domain;
         domain.set_time(world.time);
-        let p = &world.particles;
         // The list's cells: the neighbours of a cell's particles are in the cells next to it.
-        let range = self.kernel.list().range(p.max_radius());
-        let perm = crate::neighbours::spatial_order(&p.pos, &domain, range);
-        let new_of = crate::neighbours::inverse(&perm);
-        world.particles.permute(&perm);
-        self.forces.permute(&perm);
-        self.old.permute(&perm);
+        let perm = &mut self.order;
+        self.kernel.cell_order(&world.particles, &domain, perm);
+        world.particles.permute(perm);
+        self.forces.permute(perm);
+        self.old.permute(perm);
         if let Some(f) = self.fluid.as_mut() {
-            f.permute(&perm);
+            f.permute(perm);
         }
-        self.kernel.reorder(&new_of);
+        self.kernel.reorder(perm);
         self.timers.sort += t.elapsed();
         self.timers.sorts += 1;
     }
@@ -262,7 +263,7 @@ impl Stepper {
         self.forces = Forces::new(force.len(), split);
         self.forces.force = force;
         self.forces.torque = torque;
-        self.forces.acting = None;
+        self.forces.unlist();
         self.primed = true;
     }
 
@@ -533,7 +534,7 @@ impl Stepper {
 
     fn add_body(&mut self, p: &Particles) {
         let Some(g) = self.body else { return };
-        self.forces.acting = None;
+        self.forces.unlist();
         for (f, m) in self.forces.force.iter_mut().zip(&p.mass) {
             *f += g * *m;
         }
@@ -551,7 +552,7 @@ impl Stepper {
             return;
         };
         fl.evaluate(p);
-        self.forces.acting = None;
+        self.forces.unlist();
         let g = fl.acceleration();
         for ((f, d), m) in self.forces.force.iter_mut().zip(fl.drag()).zip(&p.mass) {
             *f += d + g * *m;

@@ -10,9 +10,10 @@
 use super::forces::{ascending_union, Forces};
 use crate::domain::PeriodicBox;
 use crate::effects::{CohesionLaw, NormalLaw, PairGeom, Resolved, TangentialLaw, TorquePair};
-use crate::neighbours::{VerletList, NO_PAIR};
+use crate::neighbours::{VerletList, NO_PAIR, SWAPPED};
 use crate::par::{light_parts, Team};
-use crate::state::{Particles, Vec3};
+use crate::permutation::Permutation;
+use crate::state::{make_room, Particles, Vec3};
 use rayon::prelude::*;
 
 /// A contact began or ended between two particles.
@@ -138,10 +139,13 @@ pub trait PairKernel: Send + Sync {
     fn history(&self, p: &Particles) -> Vec<PairHistory>;
     /// Rebuilds the list for `p` and restores history from a checkpoint.
     fn restore_history(&mut self, p: &Particles, domain: &PeriodicBox, h: &[PairHistory]);
-    /// Follows a reorder of the particles, `new_of[k]` the new index of old particle k: the
-    /// list keeps its pairs under the new names, and every contact its history (seen from the
-    /// other particle when the pair is now listed the other way round).
-    fn reorder(&mut self, new_of: &[u32]);
+    /// Puts into `into` the particles of `p` in the order of the list's cells (the list's
+    /// grid and the buffers of `into` kept).
+    fn cell_order(&mut self, p: &Particles, domain: &PeriodicBox, into: &mut Permutation);
+    /// Follows the reorder `perm` of the particles: the list keeps its pairs under the new
+    /// names, and every contact its history (seen from the other particle when the pair is
+    /// now listed the other way round).
+    fn reorder(&mut self, perm: &Permutation);
     /// Keeps a [`PairDiag`] per listed pair from the next evaluation on (off: no cost).
     fn set_diagnostics(&mut self, on: bool);
     /// Per-pair diagnostics of the last evaluation, indexed like the list (empty when off).
@@ -168,6 +172,8 @@ pub struct Pair<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> {
     touching: Vec<bool>,
     /// Scratch for this step's contact flags (swapped with `touching`, never reallocated).
     now: Vec<bool>,
+    /// Scratch of a reorder: each old pair's place among the touching pairs.
+    rank: Vec<u32>,
     /// Per chunk, its pair forces on particles of later chunks (capacity kept across steps).
     spills: Vec<Vec<Spill<T::Torque>>>,
     /// Per chunk, its particles a pair force acted on (ascending), while they are few.
@@ -407,6 +413,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             hist_next: Vec::new(),
             touching: Vec::new(),
             now: Vec::new(),
+            rank: Vec::new(),
             spills: Vec::new(),
             acting: Vec::new(),
             sparse: true,
@@ -419,42 +426,48 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     }
 
     fn rebuild(&mut self, team: &Team, p: &Particles, domain: &PeriodicBox) {
-        let old_h: Vec<T::History> = self.histories().collect();
-        let map = self.list.build(team, &p.pos, &p.radius, domain);
-        self.carry_over(p.len(), &old_h, |q| {
-            (map[q] != NO_PAIR).then_some((map[q] as usize, false))
-        });
+        let (touching, hist) = (&self.touching, &self.hist);
+        let to = (&mut self.now, &mut self.hist_next);
+        self.list
+            .build(team, &p.pos, &p.radius, domain, |map, row| {
+                // The same pairs in the same order: each found pair's history is further on
+                // in the old buffers than the last one's, so a cursor finds it.
+                let mut cursor = (0usize, 0usize);
+                let mut rank = |o: usize| {
+                    while cursor.0 < o {
+                        cursor.1 += touching[cursor.0] as usize;
+                        cursor.0 += 1;
+                    }
+                    cursor.1
+                };
+                let from = map
+                    .iter()
+                    .map(|&o| (o != NO_PAIR).then(|| (o as usize, rank(o as usize), false)));
+                carry_over::<T>(p.len(), row, from, (touching, hist), to);
+            });
+        self.take_carried();
     }
 
-    /// Gives each pair q of the new list the contact state of the old pair `from(q)` was
-    /// (with its history seen from the other particle when the two swapped order), none for
-    /// a new pair; `old_h` is the old list's history per pair, `self.touching` still its flags.
-    fn carry_over(
-        &mut self,
-        n: usize,
-        old_h: &[T::History],
-        from: impl Fn(usize) -> Option<(usize, bool)>,
-    ) {
-        let old_t = std::mem::take(&mut self.touching);
-        let pairs = self.list.len();
-        let mut by_pair = Vec::with_capacity(pairs);
-        self.touching = (0..pairs)
-            .map(|q| match from(q) {
-                Some((o, swapped)) => {
-                    by_pair.push(if swapped {
-                        T::history_swapped(&old_h[o])
-                    } else {
-                        old_h[o]
-                    });
-                    old_t[o]
+    /// After [`carry_over`]: the carried state is the current one, and every chunk's history
+    /// buffers have room for its contacts and an eighth more, so that contacts beginning until
+    /// the next rebuild rarely reallocate: a buffer with less room is grown to a quarter more
+    /// ([`make_room`]), one with more than twice that is shrunk to it, and one in between is
+    /// left as it is (a settled run's contact count wanders within it, and allocates
+    /// nothing).
+    fn take_carried(&mut self) {
+        std::mem::swap(&mut self.touching, &mut self.now);
+        std::mem::swap(&mut self.hist, &mut self.hist_next);
+        let chunks = self.hist.len();
+        self.hist_next.resize_with(chunks, Vec::new);
+        for (kept, next) in self.hist.iter_mut().zip(&mut self.hist_next) {
+            let room = kept.len() + kept.len() / 8 + 16;
+            for v in [kept, next] {
+                if v.capacity() > 2 * (room + room / 8) {
+                    v.shrink_to(room + room / 8);
                 }
-                None => {
-                    by_pair.push(T::History::default());
-                    false
-                }
-            })
-            .collect();
-        self.store_history(n, &by_pair);
+                make_room(v, room);
+            }
+        }
     }
 
     /// Builds a fresh list for `p` (the build count goes on) and gives the pairs of `kept`,
@@ -468,10 +481,13 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     ) {
         let (builds, scans) = (self.list.builds, self.list.scans);
         self.list = VerletList::new(self.list.reach, self.list.skin);
+        self.touching.clear();
+        self.hist.clear();
         self.rebuild(&Team::default(), p, domain);
         self.list.builds += builds;
         self.list.scans = scans;
-        let mut by_pair = vec![T::History::default(); self.list.len()];
+        let pairs = self.list.len();
+        let mut state = vec![(false, T::History::default()); pairs];
         for (a, b, touching, h) in kept {
             let (i, j, h) = if a < b {
                 (a, b, h)
@@ -483,11 +499,30 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 self.list.row[i as usize + 1] as usize,
             );
             if let Ok(k) = self.list.pj[s..t].binary_search(&j) {
-                self.touching[s + k] = touching;
-                by_pair[s + k] = h;
+                state[s + k] = (touching, h);
             }
         }
-        self.store_history(p.len(), &by_pair);
+        // The restored state as the old list of a rebuild that found the same pairs.
+        let touching: Vec<bool> = state.iter().map(|e| e.0).collect();
+        let hist = vec![state
+            .iter()
+            .filter(|e| e.0)
+            .map(|e| e.1)
+            .collect::<Vec<_>>()];
+        let mut at = 0;
+        let from = touching.iter().enumerate().map(|(q, &t)| {
+            let r = at;
+            at += t as usize;
+            Some((q, r, false))
+        });
+        carry_over::<T>(
+            p.len(),
+            &self.list.row,
+            from,
+            (&touching, &hist),
+            (&mut self.now, &mut self.hist_next),
+        );
+        self.take_carried();
     }
 
     /// The history of every listed pair in list order (zero for a pair apart).
@@ -500,35 +535,6 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 T::History::default()
             }
         })
-    }
-
-    /// Keeps the history `by_pair` (indexed like the list) of the touching pairs, chunk by
-    /// chunk for `n` particles. The buffers are sized to the contacts and an eighth more, so
-    /// that contacts beginning until the next rebuild rarely reallocate.
-    fn store_history(&mut self, n: usize, by_pair: &[T::History]) {
-        let chunks = chunk_count(n);
-        self.hist.resize_with(chunks, Vec::new);
-        self.hist_next.resize_with(chunks, Vec::new);
-        if !T::ACTIVE {
-            return;
-        }
-        for c in 0..chunks {
-            let row = &self.list.row;
-            let (qa, qb) = (
-                row[chunk_bound(n, chunks, c)] as usize,
-                row[chunk_bound(n, chunks, c + 1)] as usize,
-            );
-            let kept = &mut self.hist[c];
-            kept.clear();
-            kept.extend((qa..qb).filter(|&q| self.touching[q]).map(|q| by_pair[q]));
-            let room = kept.len() + kept.len() / 8 + 16;
-            kept.shrink_to(room);
-            kept.reserve_exact(room - kept.len());
-            let next = &mut self.hist_next[c];
-            next.clear();
-            next.shrink_to(room);
-            next.reserve_exact(room);
-        }
     }
 
     #[inline(always)]
@@ -992,16 +998,20 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
             self.add_spills(p, chunks, out, Some(&mut spilled));
             spilled.sort_unstable();
             spilled.dedup();
-            let mut list = prev.unwrap_or_default();
+            let mut list = prev.unwrap_or_else(|| out.list_buffer());
             list.clear();
             // The chunks' lists are ascending one after the other.
             let own = self.acting[..chunks].iter().flatten().copied();
             list.extend(ascending_union(own, spilled.iter().copied()));
-            out.acting = (list.len() <= n / 8 + 16).then_some(list);
+            let keep = list.len() <= n / 8 + 16;
+            out.set_acting(list, keep);
             self.spilled = spilled;
         } else {
             self.add_spills(p, chunks, out, None);
-            out.acting = None;
+            match prev {
+                Some(v) => out.set_acting(v, false),
+                None => out.unlist(),
+            }
         }
         if split {
             self.list.build_transposed();
@@ -1144,12 +1154,88 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         self.carry(p, domain, kept);
     }
 
-    fn reorder(&mut self, new_of: &[u32]) {
-        let old_h: Vec<T::History> = self.histories().collect();
-        let map = self.list.permute(new_of);
-        self.carry_over(new_of.len(), &old_h, |q| {
-            Some((map[q].0 as usize, map[q].1))
+    fn cell_order(&mut self, p: &Particles, domain: &PeriodicBox, into: &mut Permutation) {
+        self.list.cell_order(&p.pos, domain, p.max_radius(), into);
+    }
+
+    fn reorder(&mut self, perm: &Permutation) {
+        // Where each old pair's history lies among the old touching pairs' (the pairs come
+        // in another order now).
+        let mut rank = std::mem::take(&mut self.rank);
+        rank.clear();
+        let mut at = 0u32;
+        rank.extend(self.touching.iter().map(|&t| {
+            let r = at;
+            at += t as u32;
+            r
+        }));
+        let (touching, hist) = (&self.touching, &self.hist);
+        let to = (&mut self.now, &mut self.hist_next);
+        self.list.permute(perm, |map, row| {
+            let from = map.iter().map(|&m| {
+                let o = (m & !SWAPPED) as usize;
+                Some((o, rank[o] as usize, m & SWAPPED != 0))
+            });
+            carry_over::<T>(perm.len(), row, from, (touching, hist), to);
         });
+        self.rank = rank;
+        self.take_carried();
+    }
+}
+
+/// Gives each pair q of a new list (rows `row` over `n` particles) the contact state of the
+/// old pair that `from` yields for it, (old pair, rank of its history among the old touching
+/// pairs', swapped), none for a new pair: its flag in `to.0` and, when touching, its history
+/// (seen from the other particle when the two swapped order) in its chunk's buffer of `to.1`.
+/// `old` is the old list's flags and per-chunk history.
+#[allow(clippy::type_complexity)]
+fn carry_over<T: TangentialLaw>(
+    n: usize,
+    row: &[u32],
+    mut from: impl Iterator<Item = Option<(usize, usize, bool)>>,
+    old: (&[bool], &[Vec<T::History>]),
+    to: (&mut Vec<bool>, &mut Vec<Vec<T::History>>),
+) {
+    let (old_t, old_h) = old;
+    let (now, next) = to;
+    let chunks = chunk_count(n);
+    next.resize_with(chunks, Vec::new);
+    now.clear();
+    // A flag per pair (the buffer swapped with the current flags').
+    let pairs = row.last().map_or(0, |&r| r as usize);
+    make_room(now, pairs);
+    // The old history's chunk starts, to find a rank's chunk.
+    let mut base = [0usize; 2];
+    let mut at = |r: usize| -> &T::History {
+        // Ranks mostly ascend: search from the last chunk found, else from the start.
+        if r < base[1] {
+            base = [0, 0];
+        }
+        while r - base[1] >= old_h[base[0]].len() {
+            base[1] += old_h[base[0]].len();
+            base[0] += 1;
+        }
+        &old_h[base[0]][r - base[1]]
+    };
+    for (c, next) in next.iter_mut().enumerate() {
+        next.clear();
+        let (qa, qb) = (
+            row[chunk_bound(n, chunks, c)] as usize,
+            row[chunk_bound(n, chunks, c + 1)] as usize,
+        );
+        for _ in qa..qb {
+            let touching = match from.next().flatten() {
+                Some((o, r, swapped)) if old_t[o] => {
+                    if T::ACTIVE {
+                        let h = at(r);
+                        next.push(if swapped { T::history_swapped(h) } else { *h });
+                    }
+                    true
+                }
+                _ => false,
+            };
+            now.push(touching);
+        }
     }
 }
 

@@ -1,0 +1,206 @@
+//! A reorder of the particles, applied in place to every per-particle column.
+//!
+//! The reorder into cell order (`[time] sort_every`) renames every particle at once; the
+//! particle columns, the forces, the fluid's coupling state and the contact history all
+//! follow it. Applied cycle by cycle, a column is reordered where it lies: no second copy of
+//! it, and no allocation once the permutation's own buffers have their size (the step
+//! allocates nothing in a settled run, `tests/no_allocation.rs`).
+
+/// New place k holds old particle `order[k]`; kept with its inverse and one place of each of
+/// its cycles.
+#[derive(Debug, Clone, Default)]
+pub struct Permutation {
+    order: Vec<u32>,
+    new_of: Vec<u32>,
+    /// One place of every cycle longer than one, in ascending order.
+    starts: Vec<u32>,
+    /// Scratch of [`Self::set_order`]: the places already on a found cycle.
+    seen: Vec<bool>,
+}
+
+impl Permutation {
+    /// The permutation taking old particle `order[k]` to place k.
+    ///
+    /// # Panics
+    /// When `order` is not a permutation of `0..order.len()`.
+    pub fn from_order(order: &[u32]) -> Self {
+        let mut p = Self::default();
+        p.order.extend_from_slice(order);
+        p.resolve();
+        p
+    }
+
+    /// Takes the order `order` (as [`Self::from_order`]), keeping the buffers.
+    ///
+    /// # Panics
+    /// When `order` is not a permutation of `0..order.len()`.
+    pub fn set_order(&mut self, order: &[u32]) {
+        self.order.clear();
+        self.order.extend_from_slice(order);
+        self.resolve();
+    }
+
+    /// Fills the order in place: `fill` writes entry k, the old particle that goes to place k,
+    /// into the buffer it is given (sized to its need by `fill`).
+    ///
+    /// # Panics
+    /// When the filled order is not a permutation.
+    pub fn fill_order(&mut self, fill: impl FnOnce(&mut Vec<u32>)) {
+        self.order.clear();
+        fill(&mut self.order);
+        self.resolve();
+    }
+
+    fn resolve(&mut self) {
+        let n = self.order.len();
+        self.new_of.clear();
+        self.new_of.resize(n, u32::MAX);
+        for (place, &k) in self.order.iter().enumerate() {
+            assert!(
+                (k as usize) < n && self.new_of[k as usize] == u32::MAX,
+                "not a permutation: {k} at place {place}"
+            );
+            self.new_of[k as usize] = place as u32;
+        }
+        self.seen.clear();
+        self.seen.resize(n, false);
+        self.starts.clear();
+        // At most one cycle per two places: reserved once, never grown.
+        self.starts.reserve(n / 2);
+        for s in 0..n {
+            if self.seen[s] || self.order[s] as usize == s {
+                continue;
+            }
+            self.starts.push(s as u32);
+            let mut k = s;
+            while !self.seen[k] {
+                self.seen[k] = true;
+                k = self.order[k] as usize;
+            }
+        }
+    }
+
+    /// Number of places.
+    pub fn len(&self) -> usize {
+        self.order.len()
+    }
+
+    /// True for the permutation of nothing.
+    pub fn is_empty(&self) -> bool {
+        self.order.is_empty()
+    }
+
+    /// Entry k: the old particle that goes to place k.
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// Entry k: the new place of old particle k.
+    pub fn new_of(&self) -> &[u32] {
+        &self.new_of
+    }
+
+    /// True when every particle stays where it is.
+    pub fn is_identity(&self) -> bool {
+        self.starts.is_empty()
+    }
+
+    /// Reorders one column in place: afterwards `v[k]` holds what `v[order[k]]` held.
+    ///
+    /// # Panics
+    /// When `v` is not one entry per place.
+    pub fn apply<T: Copy>(&self, v: &mut [T]) {
+        assert_eq!(v.len(), self.len(), "a column of another size");
+        for &s in &self.starts {
+            // Place s is filled from order[s], that place from its source, ... until the
+            // source is s again, whose entry was set aside.
+            let s = s as usize;
+            let held = v[s];
+            let mut to = s;
+            loop {
+                let from = self.order[to] as usize;
+                if from == s {
+                    v[to] = held;
+                    break;
+                }
+                v[to] = v[from];
+                to = from;
+            }
+        }
+    }
+
+    /// [`Self::apply`] for a column kept only sometimes: one of another size (empty, or sized
+    /// for another set) stays as it is.
+    pub fn apply_kept<T: Copy>(&self, v: &mut [T]) {
+        if v.len() == self.len() {
+            self.apply(v);
+        }
+    }
+
+    /// [`Self::apply`] for a column of `width` entries per particle, with `held` as the
+    /// scratch for one particle's entries (its capacity kept).
+    ///
+    /// # Panics
+    /// When `v` is not `width` entries per place.
+    pub fn apply_blocks<T: Copy>(&self, v: &mut [T], width: usize, held: &mut Vec<T>) {
+        assert_eq!(v.len(), self.len() * width, "a column of another size");
+        for &s in &self.starts {
+            let s = s as usize;
+            held.clear();
+            held.extend_from_slice(&v[s * width..(s + 1) * width]);
+            let mut to = s;
+            loop {
+                let from = self.order[to] as usize;
+                if from == s {
+                    v[to * width..(to + 1) * width].copy_from_slice(held);
+                    break;
+                }
+                v.copy_within(from * width..(from + 1) * width, to * width);
+                to = from;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    #[test]
+    fn applied_in_place_it_is_the_gather() {
+        for n in [0usize, 1, 2, 7, 1000] {
+            let order = Rng::new(n as u64 + 3).permutation(n);
+            let p = Permutation::from_order(&order);
+            let v: Vec<u64> = (0..n as u64).map(|k| k * k + 5).collect();
+            let gathered: Vec<u64> = order.iter().map(|&k| v[k as usize]).collect();
+            let mut w = v.clone();
+            p.apply(&mut w);
+            assert_eq!(w, gathered, "n = {n}");
+            for (k, &o) in order.iter().enumerate() {
+                assert_eq!(p.new_of()[o as usize] as usize, k);
+            }
+            // Three entries per particle.
+            let b: Vec<u64> = (0..3 * n as u64).collect();
+            let mut c = b.clone();
+            p.apply_blocks(&mut c, 3, &mut Vec::new());
+            for (k, &o) in order.iter().enumerate() {
+                let o = o as usize;
+                assert_eq!(
+                    c[3 * k..3 * k + 3],
+                    b[3 * o..3 * o + 3],
+                    "n = {n}, place {k}"
+                );
+            }
+        }
+        let id = Permutation::from_order(&[0, 1, 2]);
+        assert!(id.is_identity());
+        assert!(!Permutation::from_order(&[1, 0, 2]).is_identity());
+    }
+
+    #[test]
+    #[should_panic(expected = "not a permutation")]
+    fn a_repeated_entry_is_refused() {
+        Permutation::from_order(&[0, 2, 2]);
+    }
+}
