@@ -39,13 +39,9 @@ pub struct VerletList {
     offset_at_build: f64,
     /// The cells of the last build (or cell order), buffers kept.
     grid: CellGrid,
-    /// Per piece of a build, the rows found (the j of each pair, then the count of each row).
+    /// Per piece of a build, the rows found (the j of each pair, then the count of each row);
+    /// the first piece's are a reorder's scratch too.
     found: Vec<(Vec<u32>, Vec<u32>)>,
-    /// Scratch of a reorder: per new pair the old one, the new rows' second particles and
-    /// starts.
-    map: Vec<u32>,
-    spare: Vec<u32>,
-    spare_row: Vec<u32>,
     /// Largest listed centre distance at the build, 2 r_max + reach + skin [m].
     range_at_build: f64,
     /// Number of builds so far.
@@ -107,10 +103,7 @@ impl VerletList {
             + self.pj.capacity()
             + self.row.capacity()
             + self.rev.capacity()
-            + self.rev_start.capacity()
-            + self.map.capacity()
-            + self.spare.capacity()
-            + self.spare_row.capacity())
+            + self.rev_start.capacity())
             * size_of::<u32>()
             + self
                 .found
@@ -199,36 +192,53 @@ impl VerletList {
     /// Follows a reorder of the particles `perm`: the same pairs, renamed, in list order
     /// again (a pair whose particles swapped order is listed the other way round), and the
     /// positions of the last build moved with their particles, so that the skin test goes on
-    /// as if nothing had happened. Before the list is complete, `carry(map, row)` is given,
-    /// for each pair in the new order, its index in the old list, with [`SWAPPED`] set when
-    /// its particles swapped, and the new row starts. O(pairs), no search, and no allocation
-    /// once the scratch has its size.
-    pub fn permute(&mut self, perm: &Permutation, carry: impl FnOnce(&[u32], &[u32])) {
+    /// as if nothing had happened. Before the list is complete, `carry(map, row, scratch)` is
+    /// given, for each pair in the new order, its index in the old list, with [`SWAPPED`] set
+    /// when its particles swapped, the new row starts, and a free buffer. O(pairs), no search,
+    /// and no allocation once the build's buffers have their size: the new rows are made in
+    /// them, and the map in that of the first particles (the old pairs are walked by row).
+    pub fn permute(
+        &mut self,
+        perm: &Permutation,
+        carry: impl FnOnce(&[u32], &[u32], &mut Vec<u32>),
+    ) {
         let new_of = perm.new_of();
         let n = new_of.len();
         let pairs = self.len();
+        let rows = if self.row.len() == n + 1 { n } else { 0 };
+        if self.found.is_empty() {
+            self.found.push(Default::default());
+        }
+        let (spare, row) = {
+            let f = &mut self.found[0];
+            (&mut f.0, &mut f.1)
+        };
         // Rows by counting sort: the count of each row, then its end, then (placing the
         // pairs from the back) its start.
-        let row = &mut self.spare_row;
         row.clear();
         row.resize(n + 1, 0);
-        for (&i, &j) in self.pi.iter().zip(&self.pj) {
-            let (a, b) = (new_of[i as usize], new_of[j as usize]);
-            row[a.min(b) as usize + 1] += 1;
+        for i in 0..rows {
+            for &j in &self.pj[self.row[i] as usize..self.row[i + 1] as usize] {
+                let (a, b) = (new_of[i], new_of[j as usize]);
+                row[a.min(b) as usize + 1] += 1;
+            }
         }
         for k in 0..n {
             row[k + 1] += row[k];
         }
-        self.spare.clear();
-        self.spare.resize(pairs, 0);
-        self.map.clear();
-        self.map.resize(pairs, 0);
-        for q in (0..pairs).rev() {
-            let (a, b) = (new_of[self.pi[q] as usize], new_of[self.pj[q] as usize]);
-            let end = &mut row[a.min(b) as usize + 1];
-            *end -= 1;
-            self.spare[*end as usize] = a.max(b);
-            self.map[*end as usize] = q as u32 | if a > b { SWAPPED } else { 0 };
+        spare.clear();
+        spare.resize(pairs, 0);
+        let map = &mut self.pi;
+        map.clear();
+        map.resize(pairs, 0);
+        for i in (0..rows).rev() {
+            for q in (self.row[i] as usize..self.row[i + 1] as usize).rev() {
+                let (a, b) = (new_of[i], new_of[self.pj[q] as usize]);
+                let end = &mut row[a.min(b) as usize + 1];
+                *end -= 1;
+                spare[*end as usize] = a.max(b);
+                map[*end as usize] = q as u32 | if a > b { SWAPPED } else { 0 };
+            }
         }
         row.copy_within(1..=n, 0);
         row[n] = pairs as u32;
@@ -237,20 +247,20 @@ impl VerletList {
         for i in 0..n {
             let (s, e) = (row[i] as usize, row[i + 1] as usize);
             for k in s + 1..e {
-                let (j, m) = (self.spare[k], self.map[k]);
+                let (j, m) = (spare[k], map[k]);
                 let mut t = k;
-                while t > s && self.spare[t - 1] > j {
-                    self.spare[t] = self.spare[t - 1];
-                    self.map[t] = self.map[t - 1];
+                while t > s && spare[t - 1] > j {
+                    spare[t] = spare[t - 1];
+                    map[t] = map[t - 1];
                     t -= 1;
                 }
-                self.spare[t] = j;
-                self.map[t] = m;
+                spare[t] = j;
+                map[t] = m;
             }
         }
-        std::mem::swap(&mut self.pj, &mut self.spare);
-        std::mem::swap(&mut self.row, &mut self.spare_row);
-        carry(&self.map, &self.row);
+        std::mem::swap(&mut self.pj, spare);
+        std::mem::swap(&mut self.row, row);
+        carry(&self.pi, &self.row, spare);
         self.pi.clear();
         for i in 0..n {
             let c = (self.row[i + 1] - self.row[i]) as usize;
@@ -471,7 +481,7 @@ mod tests {
         let perm = crate::rng::Rng::new(4).permutation(n);
         let new_of = crate::neighbours::inverse(&perm);
         let mut map = Vec::new();
-        vl.permute(&Permutation::from_order(&perm), |m, _| {
+        vl.permute(&Permutation::from_order(&perm), |m, _, _| {
             map.extend(m.iter().map(|&m| (m & !SWAPPED, m & SWAPPED != 0)))
         });
         let pos2: Vec<Vec3> = perm.iter().map(|&o| pos[o as usize]).collect();

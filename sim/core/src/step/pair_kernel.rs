@@ -172,8 +172,6 @@ pub struct Pair<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> {
     touching: Vec<bool>,
     /// Scratch for this step's contact flags (swapped with `touching`, never reallocated).
     now: Vec<bool>,
-    /// Scratch of a reorder: each old pair's place among the touching pairs.
-    rank: Vec<u32>,
     /// Per chunk, its pair forces on particles of later chunks (capacity kept across steps).
     spills: Vec<Vec<Spill<T::Torque>>>,
     /// Per chunk, its particles a pair force acted on (ascending), while they are few.
@@ -413,7 +411,6 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             hist_next: Vec::new(),
             touching: Vec::new(),
             now: Vec::new(),
-            rank: Vec::new(),
             spills: Vec::new(),
             acting: Vec::new(),
             sparse: true,
@@ -1159,26 +1156,24 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
     }
 
     fn reorder(&mut self, perm: &Permutation) {
-        // Where each old pair's history lies among the old touching pairs' (the pairs come
-        // in another order now).
-        let mut rank = std::mem::take(&mut self.rank);
-        rank.clear();
-        let mut at = 0u32;
-        rank.extend(self.touching.iter().map(|&t| {
-            let r = at;
-            at += t as u32;
-            r
-        }));
         let (touching, hist) = (&self.touching, &self.hist);
         let to = (&mut self.now, &mut self.hist_next);
-        self.list.permute(perm, |map, row| {
+        self.list.permute(perm, |map, row, rank| {
+            // Where each old pair's history lies among the old touching pairs' (the pairs
+            // come in another order now).
+            rank.clear();
+            let mut at = 0u32;
+            rank.extend(touching.iter().map(|&t| {
+                let r = at;
+                at += t as u32;
+                r
+            }));
             let from = map.iter().map(|&m| {
                 let o = (m & !SWAPPED) as usize;
                 Some((o, rank[o] as usize, m & SWAPPED != 0))
             });
             carry_over::<T>(perm.len(), row, from, (touching, hist), to);
         });
-        self.rank = rank;
         self.take_carried();
     }
 }
