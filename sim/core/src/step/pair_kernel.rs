@@ -746,6 +746,11 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         spill.clear();
         let (kept, mut next) = (&s.hist[0], std::mem::take(&mut s.next[0]));
         next.clear();
+        // Room for the contacts of the last evaluation and an eighth more, grown by an eighth
+        // when short (doubling in the pushes would leave up to twice the room).
+        if T::ACTIVE {
+            make_room(&mut next, kept.len() + kept.len() / 8 + 16);
+        }
         let mut seen = ChunkStats::NONE;
         // Block by block of pairs, a first pass finds the pairs within range, in pair order,
         // without a branch (the slot is always written and kept when the pair is near), so that
