@@ -5,13 +5,11 @@
 //! cutoff of up to 100 d0 with cohesion). The list is rebuilt when some particle has moved more
 //! than skin/2 since the last build, so no interacting pair is ever missing; polydisperse radii
 //! are handled by sizing cells for the largest pair. The particles can be put in cell order so
-//! that neighbours are near in memory ([`spatial_order`]).
+//! that neighbours are near in memory ([`VerletList::cell_order`]).
 
 mod cells;
-mod order;
 mod pairs;
 mod verlet;
 
-pub use order::{inverse, spatial_order};
 pub use pairs::fold_pairs_within;
 pub use verlet::{VerletList, NO_PAIR, SWAPPED};

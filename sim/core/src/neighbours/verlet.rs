@@ -276,6 +276,12 @@ impl VerletList {
     /// Puts into `into` the particles in cell order, cells of the list's range for spheres of
     /// largest radius `r_max` (so that one cell's neighbours are the cells next to it),
     /// numbered x fastest; within a cell in their current order (the grid's buffers kept).
+    ///
+    /// The periodic sort of LAMMPS' `atom_modify sort`: a long run mixes the particles (from a
+    /// lattice start the neighbours of a particle are a few rows away in the arrays, after many
+    /// collision times anywhere), and a step of the dilute bench gas in a random order costs
+    /// 2.2–2.4 times one in cell order at 1e6 spheres, 1.1–1.25 times at 1e5 (README
+    /// "Performance").
     pub fn cell_order(
         &mut self,
         pos: &[Vec3],
@@ -479,7 +485,7 @@ mod tests {
         let old: Vec<(u32, u32)> = vl.pairs().collect();
         // A random permutation: perm[k] is the old particle at place k.
         let perm = crate::rng::Rng::new(4).permutation(n);
-        let new_of = crate::neighbours::inverse(&perm);
+        let new_of = Permutation::from_order(&perm).new_of().to_vec();
         let mut map = Vec::new();
         vl.permute(&Permutation::from_order(&perm), |m, _, _| {
             map.extend(m.iter().map(|&m| (m & !SWAPPED, m & SWAPPED != 0)))
@@ -505,6 +511,27 @@ mod tests {
             "{swaps} of {} swapped",
             map.len()
         );
+    }
+
+    #[test]
+    fn cell_order_lists_the_particles_cell_by_cell() {
+        let domain = PeriodicBox::cube(4.0).unwrap();
+        // Four spheres of radius 0.4 (cells of 2 r + skin 0.2 + reach 1.0 = 2.0): in the cells
+        // (x, y, z) = (1,1,1), (0,0,0), (1,0,0), (0,0,0) of the 2-wide grid, so the order is
+        // cell 0 (particles 1, 3), cell 1 along x (2), then the (1,1,1) cell (0).
+        let pos = [
+            Vec3::new(3.0, 3.0, 3.0),
+            Vec3::new(0.5, 0.5, 0.5),
+            Vec3::new(2.5, 0.5, 0.5),
+            Vec3::new(1.5, 1.5, 1.5),
+        ];
+        let mut vl = VerletList::new(1.0, 0.2);
+        let mut perm = Permutation::default();
+        vl.cell_order(&pos, &domain, 0.4, &mut perm);
+        assert_eq!(perm.order(), &[1, 3, 2, 0]);
+        for (place, &k) in perm.order().iter().enumerate() {
+            assert_eq!(perm.new_of()[k as usize] as usize, place);
+        }
     }
 
     #[test]
