@@ -40,17 +40,6 @@ impl Permutation {
         self.resolve();
     }
 
-    /// Fills the order in place: `fill` writes entry k, the old particle that goes to place k,
-    /// into the buffer it is given (sized to its need by `fill`).
-    ///
-    /// # Panics
-    /// When the filled order is not a permutation.
-    pub fn fill_order(&mut self, fill: impl FnOnce(&mut Vec<u32>)) {
-        self.order.clear();
-        fill(&mut self.order);
-        self.resolve();
-    }
-
     fn resolve(&mut self) {
         let n = self.order.len();
         self.new_of.clear();
@@ -98,11 +87,6 @@ impl Permutation {
     /// Entry k: the new place of old particle k.
     pub fn new_of(&self) -> &[u32] {
         &self.new_of
-    }
-
-    /// True when every particle stays where it is.
-    pub fn is_identity(&self) -> bool {
-        self.starts.is_empty()
     }
 
     /// Reorders one column in place: afterwards `v[k]` holds what `v[order[k]]` held.
@@ -193,9 +177,6 @@ mod tests {
                 );
             }
         }
-        let id = Permutation::from_order(&[0, 1, 2]);
-        assert!(id.is_identity());
-        assert!(!Permutation::from_order(&[1, 0, 2]).is_identity());
     }
 
     #[test]

@@ -261,15 +261,21 @@ impl VerletList {
         std::mem::swap(&mut self.pj, spare);
         std::mem::swap(&mut self.row, row);
         carry(&self.pi, &self.row, spare);
-        self.pi.clear();
-        for i in 0..n {
-            let c = (self.row[i + 1] - self.row[i]) as usize;
-            self.pi.extend(std::iter::repeat_n(i as u32, c));
-        }
+        self.fill_first();
         self.rev.clear();
         self.rev_start.clear();
         if self.pos_at_build.len() == n {
             perm.apply(&mut self.pos_at_build);
+        }
+    }
+
+    /// Fills the first particle of every pair from the row starts (its buffer held a map
+    /// until now).
+    fn fill_first(&mut self) {
+        self.pi.clear();
+        for (i, w) in self.row.windows(2).enumerate() {
+            self.pi
+                .extend(std::iter::repeat_n(i as u32, (w[1] - w[0]) as usize));
         }
     }
 
@@ -419,11 +425,7 @@ impl VerletList {
             self.row.push(self.pj.len() as u32);
         }
         carry(&self.pi, &self.row);
-        self.pi.clear();
-        for i in 0..n {
-            let c = (self.row[i + 1] - self.row[i]) as usize;
-            self.pi.extend(std::iter::repeat_n(i as u32, c));
-        }
+        self.fill_first();
         self.rev.clear();
         self.rev_start.clear();
         self.pos_at_build.clear();
@@ -485,9 +487,10 @@ mod tests {
         let old: Vec<(u32, u32)> = vl.pairs().collect();
         // A random permutation: perm[k] is the old particle at place k.
         let perm = crate::rng::Rng::new(4).permutation(n);
-        let new_of = Permutation::from_order(&perm).new_of().to_vec();
+        let reorder = Permutation::from_order(&perm);
+        let new_of = reorder.new_of();
         let mut map = Vec::new();
-        vl.permute(&Permutation::from_order(&perm), |m, _, _| {
+        vl.permute(&reorder, |m, _, _| {
             map.extend(m.iter().map(|&m| (m & !SWAPPED, m & SWAPPED != 0)))
         });
         let pos2: Vec<Vec3> = perm.iter().map(|&o| pos[o as usize]).collect();

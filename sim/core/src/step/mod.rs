@@ -509,13 +509,11 @@ impl Stepper {
         if !self.energy_check_at(world, world.step) {
             return Ok(());
         }
-        let p = &world.particles;
-        let k = p.kinetic_translational() + p.kinetic_rotational();
-        // Stepper::energy, with the kinetic passes done once.
-        let e = k + self.kernel.energy(p, &world.domain).total();
+        let (k, e) = self.kinetic_and_energy(world);
         match self.energy.update(e, k, bound) {
             None => Ok(()),
             Some((minimum, kinetic)) => {
+                let p = &world.particles;
                 let mut order: Vec<usize> = (0..p.len()).collect();
                 order.sort_by(|&a, &b| p.vel[b].norm_squared().total_cmp(&p.vel[a].norm_squared()));
                 Err(Instability {
@@ -568,9 +566,14 @@ impl Stepper {
 
     /// Total mechanical energy: kinetic (translational + rotational) plus pair energies [J].
     pub fn energy(&self, world: &World) -> f64 {
+        self.kinetic_and_energy(world).1
+    }
+
+    /// The kinetic energy (translation and rotation) and the total mechanical energy, kinetic
+    /// + stored in the pairs [J].
+    fn kinetic_and_energy(&self, world: &World) -> (f64, f64) {
         let p = &world.particles;
-        p.kinetic_translational()
-            + p.kinetic_rotational()
-            + self.kernel.energy(p, &world.domain).total()
+        let k = p.kinetic_translational() + p.kinetic_rotational();
+        (k, k + self.kernel.energy(p, &world.domain).total())
     }
 }

@@ -478,9 +478,9 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     ) {
         let (builds, scans) = (self.list.builds, self.list.scans);
         self.list = VerletList::new(self.list.reach, self.list.skin);
-        self.touching.clear();
-        self.hist.clear();
-        self.rebuild(&Team::default(), p, domain);
+        // A fresh list carries nothing over: the state comes from `kept` below.
+        self.list
+            .build(&Team::default(), &p.pos, &p.radius, domain, |_, _| {});
         self.list.builds += builds;
         self.list.scans = scans;
         let pairs = self.list.len();
