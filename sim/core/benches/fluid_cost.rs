@@ -12,6 +12,7 @@ use grains_core::fluid::drag::Closure;
 use grains_core::fluid::effect::{FluidEffect, FractionSource};
 use grains_core::fluid::self_field::SelfField;
 use grains_core::fluid::spectral::SpectralFluid;
+use grains_core::par::Team;
 use grains_core::rng::Rng;
 use grains_core::scene::Scene;
 use std::time::Duration;
@@ -24,6 +25,8 @@ fn random_field(n: usize, rng: &mut Rng) -> [Vec<f64>; 3] {
 
 fn bench(c: &mut Criterion) {
     let mut rng = Rng::new(5);
+    // The threads a stepper's team would hold on this machine.
+    let team = Team::new(std::thread::available_parallelism().map_or(1, |n| n.get()));
     let mut g = c.benchmark_group("fluid_step");
     g.sample_size(10).measurement_time(Duration::from_secs(8));
     for n in [16usize, 64, 128] {
@@ -31,7 +34,7 @@ fn bench(c: &mut Criterion) {
         let mut f = SpectralFluid::new(n, l, 1.0 / 3.0, random_field(n, &mut rng));
         let force = random_field(n, &mut rng);
         g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            b.iter(|| f.step_forced(1e-3, &force))
+            b.iter(|| f.step_forced(1e-3, &force, &team))
         });
     }
     g.finish();
@@ -59,8 +62,8 @@ fn bench(c: &mut Criterion) {
         let dt = built.stepper.dt;
         g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
             b.iter(|| {
-                e.evaluate(&p);
-                e.exchange(&p, dt);
+                e.evaluate(&p, &team);
+                e.exchange(&p, dt, &team);
             })
         });
     }
@@ -78,7 +81,7 @@ fn bench(c: &mut Criterion) {
         let mut sf = SelfField::new(&fluid, 1e-3, p.len());
         let impulse: Vec<_> = p.vel.iter().map(|v| v * 1e-6).collect();
         g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            b.iter(|| sf.step(&p.pos, &impulse, 2e-2, 6.0))
+            b.iter(|| sf.step(&p.pos, &impulse, 2e-2, 6.0, &team))
         });
     }
     g.finish();

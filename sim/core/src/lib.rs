@@ -22,7 +22,7 @@ pub mod effects;
 pub mod fluid;
 pub mod init;
 pub mod neighbours;
-mod par;
+pub mod par;
 pub mod permutation;
 pub mod rng;
 pub mod scene;

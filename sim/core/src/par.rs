@@ -39,6 +39,39 @@ impl Cut for std::ops::Range<usize> {
     }
 }
 
+/// A slice of `.1` elements per item (a particle's modes, a grid's planes), cut at item
+/// boundaries.
+pub(crate) struct Blocks<'a, T>(pub &'a mut [T], pub usize);
+
+impl<T> Cut for Blocks<'_, T> {
+    fn cut(self, at: usize) -> (Self, Self) {
+        let (a, b) = self.0.cut(at * self.1);
+        (Blocks(a, self.1), Blocks(b, self.1))
+    }
+}
+
+/// Runs `f(i, block)` on every block of `len` elements of `data` (block i), the blocks cut into
+/// one contiguous run per part of `team` when `parallel` (else all on the calling thread).
+pub(crate) fn each_block<T: Send>(
+    team: &Team,
+    data: &mut [T],
+    len: usize,
+    parallel: bool,
+    f: impl Fn(usize, &mut [T]) + Sync,
+) {
+    let blocks = data.len() / len;
+    let parts = if parallel { team.parts() } else { 1 };
+    team.scatter(
+        pieces((Blocks(data, len), 0..blocks), blocks, parts),
+        |(Blocks(d, _), range)| {
+            for (i, b) in range.zip(d.chunks_mut(len)) {
+                f(i, b);
+            }
+        },
+        |()| {},
+    );
+}
+
 macro_rules! cut_tuple {
     ($($t:ident $v:ident $a:ident $b:ident),+) => {
         impl<$($t: Cut),+> Cut for ($($t,)+) {

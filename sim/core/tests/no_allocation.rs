@@ -6,8 +6,10 @@
 //! reach the run's high-water mark (a buffer grows only past it: a sheared cohesive flow still
 //! agglomerating, 4 % more contacts over the window, grew two history buffers). The scenes:
 //! the dilute gas, and the dense sheared frictional cohesive flow sorted every 50 steps, in
-//! calls of 1 and of 100 steps. Not covered: the spectral fluid of a gas-solid flow, whose step
-//! still allocates its FFT lines and per-particle stencil factors.
+//! calls of 1 and of 100 steps, and two gas-solid flows whose fluid steps every few particle
+//! steps: the cooling one with the unsteady correction (each particle's own disturbance on every
+//! mode), the local solid fraction and a coupling filter, and the driven (sedimenting) one with
+//! the mean-slip drive on a grid large enough for the transforms to run on the thread pool.
 
 use grains_core::scene::{Built, Scene};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -70,6 +72,7 @@ struct Window {
     allocations: usize,
     rebuilds: u64,
     sorts: u64,
+    fluid_steps: u64,
     /// Contacts at its start and end.
     contacts: (usize, usize),
 }
@@ -84,6 +87,8 @@ fn allocations(b: &mut Built, warm: u64, steps: u64, call: u64) -> Window {
         .steps(&mut b.world, warm, &mut ())
         .expect("stable warm-up");
     let t0 = *b.stepper.timers();
+    let fluid_steps = |b: &Built| b.stepper.fluid().map_or(0, |f| f.counters().fluid_steps);
+    let f0 = fluid_steps(b);
     let c0 = contacts(b);
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     TRACE.store(std::env::var_os("ALLOC_TRACE").is_some(), Ordering::Relaxed);
@@ -99,6 +104,7 @@ fn allocations(b: &mut Built, warm: u64, steps: u64, call: u64) -> Window {
         allocations,
         rebuilds: t1.rebuilds - t0.rebuilds,
         sorts: t1.sorts - t0.sorts,
+        fluid_steps: fluid_steps(b) - f0,
         contacts: (c0, contacts(b)),
     }
 }
@@ -116,26 +122,49 @@ const SHEAR: &str = "seed = 5\n[domain]\nsolid_fraction = 0.5\n[particles]\ncoun
     [shear]\nrate = 1.0\n[output]\nstress = false\n\
     [time]\ndt = 1e-4\nsteps = 1\nskin = 0.2\nsort_every = 50\n";
 
+const HCGSF: &str = "kind = \"gas-solid\"\nseed = 1\n[domain]\nsolid_fraction = 0.2\n\
+    [particles]\ncount = 660\ndiameter = 1.0\ndensity = 1.0\n\
+    [initial]\nplacement = \"random\"\ntemperature = 1.0\n\
+    [effects.contact]\nmodel = \"lsd\"\nk_star = 1.0e6\nrestitution = 0.8\n\
+    [effects.fluid]\nmodel = \"spectral\"\ncells = 16\ndensity_ratio = 1000.0\nre_t = 3.0\n\
+    closure = \"koch_sangani\"\ncorrection = \"unsteady\"\nfraction = \"local\"\n\
+    filter_width = 1.5\n[output]\nstress = false\n[time]\nduration = 20.0\n";
+
+const SGSF: &str = "kind = \"gas-solid\"\nseed = 1\n[domain]\nsolid_fraction = 0.2\n\
+    [particles]\ncount = 660\ndiameter = 1.0\ndensity = 1.0\n\
+    [initial]\nplacement = \"random\"\ntemperature = 0.04\n\
+    [reference]\nspeed = 0.3\nmax_speed = 1.0\n\
+    [effects.contact]\nmodel = \"lsd\"\nk_star = 1.0e4\nrestitution = 1.0\n\
+    [effects.fluid]\nmodel = \"spectral\"\ncells = 32\ndensity_ratio = 100.0\n\
+    drive_re = 30.0\ndrive_slip = 1.0\ndrive_axis = \"x\"\nclosure = \"tenneti\"\n\
+    [output]\nstress = false\n[time]\nduration = 200.0\n";
+
 #[test]
 fn settled_runs_step_without_allocating() {
     let mut seen = Vec::new();
-    for (name, text, call) in [
-        ("dilute", DILUTE, 1000),
-        ("shear", SHEAR, 1),
-        ("shear", SHEAR, 100),
+    for (name, text, call, warm) in [
+        ("dilute", DILUTE, 1000, 12000),
+        ("shear", SHEAR, 1, 12000),
+        ("shear", SHEAR, 100, 12000),
+        ("hcgsf", HCGSF, 10, 10000),
+        ("sgsf", SGSF, 10, 20000),
     ] {
-        let w = allocations(&mut build(text), 12000, 2000, call);
+        let w = allocations(&mut build(text), warm, 2000, call);
         let line = format!(
             "{name} (calls of {call}): {} allocations over 2000 steps, {} rebuilds, {} sorts, \
-             contacts {} -> {}",
-            w.allocations, w.rebuilds, w.sorts, w.contacts.0, w.contacts.1
+             {} fluid steps, contacts {} -> {}",
+            w.allocations, w.rebuilds, w.sorts, w.fluid_steps, w.contacts.0, w.contacts.1
         );
         println!("{line}");
-        seen.push((w, line));
+        seen.push((name, w, line));
     }
-    for (w, line) in &seen {
-        // The premises: the window rebuilds and reorders, and the flow has settled.
-        assert!(w.rebuilds > 0 && w.sorts > 0, "{line}");
+    for (name, w, line) in &seen {
+        // The premises: the window rebuilds, reorders (the granular scenes; a fluid keeps the
+        // order) and steps the fluid (the gas-solid ones), and the flow has settled.
+        let gas_solid = name.ends_with("gsf");
+        assert!(w.rebuilds > 0, "{line}");
+        assert!(gas_solid || w.sorts > 0, "{line}");
+        assert!(!gas_solid || w.fluid_steps >= 5, "{line}");
         let (c0, c1) = (w.contacts.0 as f64, w.contacts.1 as f64);
         assert!((c1 - c0).abs() <= 0.03 * c0 + 5.0, "not settled: {line}");
         assert_eq!(w.allocations, 0, "{line}");

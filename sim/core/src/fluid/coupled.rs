@@ -16,6 +16,7 @@ use super::coupling::{interpolate, solid_fraction, spread, stencil};
 use super::drag::{Closure, DragAt};
 use super::fft::{fft3, Plan, C64};
 use super::spectral::{dealias_keeps, signed_index, SpectralFluid};
+use crate::par::Team;
 use crate::Vec3;
 
 /// Particles of the coupled box.
@@ -266,7 +267,7 @@ impl CoupledBox {
                 self.p.pos[i][k] = self.p.pos[i][k].rem_euclid(l);
             }
         }
-        self.fluid.step_forced(dt, &force);
+        self.fluid.step_forced(dt, &force, &Team::default());
     }
 }
 

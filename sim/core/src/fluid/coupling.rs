@@ -64,11 +64,32 @@ pub fn solid_fraction(pos: &[Vec3], vol: &[f64], n: usize, h: f64) -> Vec<f64> {
     let mut phi = vec![0.0; n * n * n];
     let inv_v = 1.0 / (h * h * h);
     for (x, v) in pos.iter().zip(vol) {
-        for (i, w) in stencil(x, n, h) {
-            phi[i] += w * v * inv_v;
-        }
+        add_volume(&mut phi, x, *v, inv_v, n, h);
     }
     phi
+}
+
+/// The volume of a sphere of radius `r`, 4/3 π r³.
+pub fn sphere_volume(r: f64) -> f64 {
+    4.0 / 3.0 * std::f64::consts::PI * r * r * r
+}
+
+/// [`solid_fraction`] of spheres of radii `radius` into `phi` (resized to the grid, so that a
+/// fluid step reuses it).
+pub fn solid_fraction_into(phi: &mut Vec<f64>, pos: &[Vec3], radius: &[f64], n: usize, h: f64) {
+    phi.clear();
+    phi.resize(n * n * n, 0.0);
+    let inv_v = 1.0 / (h * h * h);
+    for (x, r) in pos.iter().zip(radius) {
+        add_volume(phi, x, sphere_volume(*r), inv_v, n, h);
+    }
+}
+
+/// Spreads the volume `v` at `x` as a fraction of cells of volume 1/`inv_v`.
+fn add_volume(phi: &mut [f64], x: &Vec3, v: f64, inv_v: f64, n: usize, h: f64) {
+    for (i, w) in stencil(x, n, h) {
+        phi[i] += w * v * inv_v;
+    }
 }
 
 #[cfg(test)]

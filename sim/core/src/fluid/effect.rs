@@ -23,13 +23,13 @@
 //! A body force on the particles (gravity) is carried by a mean pressure gradient in the same way.
 
 use super::coupled::{corrected_drag, linear_coefficient, SelfMobility};
-use super::coupling::{interpolate, solid_fraction, spread};
+use super::coupling::{interpolate, solid_fraction_into, sphere_volume, spread};
 use super::drag::{Closure, DragAt};
 use super::fft::C64;
 use super::self_field::SelfField;
 use super::spectral::SpectralFluid;
+use crate::par::{light_parts, pieces, Team};
 use crate::state::{Particles, Vec3};
-use rayon::prelude::*;
 
 /// The mean-slip drive of a pressure-driven suspension (ch8-9 §1.4).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,6 +110,10 @@ pub struct FluidEffect {
     u: [Vec<f64>; 3],
     /// The filtered velocity the particles see, when the fluid has a coupling filter.
     seen: Option<[Vec<f64>; 3]>,
+    /// The field the particles saw before the last fluid step (the trapezoid of the work on the
+    /// fluid), and the force density of that step: kept, so that a fluid step allocates nothing.
+    before: [Vec<f64>; 3],
+    force: [Vec<f64>; 3],
     phi: Vec<f64>,
     drag: Vec<Vec3>,
     impulse: Vec<Vec3>,
@@ -160,6 +164,8 @@ impl FluidEffect {
             body,
             u,
             seen,
+            before: Default::default(),
+            force: Default::default(),
             phi: Vec::new(),
             drag: Vec::new(),
             impulse: Vec::new(),
@@ -199,21 +205,18 @@ impl FluidEffect {
 
     fn refresh_fraction(&mut self, p: &Particles) {
         let l = self.fluid.l;
-        let vol: Vec<f64> = p
-            .radius
-            .iter()
-            .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
-            .collect();
-        self.mean_phi = vol.iter().sum::<f64>() / (l * l * l);
+        self.mean_phi = p.radius.iter().map(|&r| sphere_volume(r)).sum::<f64>() / (l * l * l);
         self.m_p = p.mass.iter().sum();
         if self.fraction == FractionSource::Local {
-            self.phi = solid_fraction(&p.pos, &vol, self.fluid.n(), self.h());
+            let (n, h) = (self.fluid.n(), self.h());
+            solid_fraction_into(&mut self.phi, &p.pos, &p.radius, n, h);
         }
     }
 
     /// Evaluates the drag on every particle at its current position and velocity, and the
     /// drive's acceleration; [`FluidEffect::drag`] and [`FluidEffect::acceleration`] give them.
-    pub fn evaluate(&mut self, p: &Particles) {
+    /// The particles are cut across `team` as in the step's other light passes.
+    pub fn evaluate(&mut self, p: &Particles, team: &Team) {
         if self.drag.len() != p.len() {
             self.drag = vec![Vec3::zeros(); p.len()];
             self.impulse = vec![Vec3::zeros(); p.len()];
@@ -248,7 +251,7 @@ impl FluidEffect {
                     // estimates without bias only without it.
                     let r = p.radius[i];
                     let w2: f64 = st.iter().map(|(_, w)| w * w).sum();
-                    phi -= 4.0 / 3.0 * std::f64::consts::PI * r * r * r * w2 * inv_cell;
+                    phi -= sphere_volume(r) * w2 * inv_cell;
                 }
                 DragAt::new(closure, phi.clamp(0.0, 0.6))
             } else {
@@ -261,22 +264,20 @@ impl FluidEffect {
                 *c = linear_coefficient(&law, slip, *f, d, rho_f, nu);
             }
         };
-        // Below a few thousand particles the thread hand-off costs more than the loop.
-        let work = |(i, (f, c)): (usize, (&mut Vec3, &mut f64))| one(i, f, c);
-        if p.len() < 4096 {
-            self.drag
-                .iter_mut()
-                .zip(coef.iter_mut())
-                .enumerate()
-                .for_each(work);
-        } else {
-            self.drag
-                .par_iter_mut()
-                .zip(coef.par_iter_mut())
-                .enumerate()
-                .with_min_len(1024)
-                .for_each(work);
-        }
+        let len = p.len();
+        team.scatter(
+            pieces(
+                (&mut self.drag[..], &mut coef[..], 0..len),
+                len,
+                light_parts(team, len),
+            ),
+            |(fs, cs, range)| {
+                for ((i, f), c) in range.zip(fs).zip(cs) {
+                    one(i, f, c);
+                }
+            },
+            |()| {},
+        );
         self.coef = coef;
         self.accel = Vec3::zeros();
         if let Some(d) = self.drive {
@@ -324,8 +325,8 @@ impl FluidEffect {
     }
 
     /// Books one particle step of Δt that used the last evaluation (velocities at its end) and
-    /// steps the fluid when its step is due.
-    pub fn exchange(&mut self, p: &Particles, dt: f64) {
+    /// steps the fluid when its step is due, on the threads of `team`.
+    pub fn exchange(&mut self, p: &Particles, dt: f64, team: &Team) {
         let mut on_p = 0.0;
         let mut drive = 0.0;
         for i in 0..p.len() {
@@ -340,42 +341,47 @@ impl FluidEffect {
         self.since += 1;
         self.elapsed += dt;
         if self.since >= self.substeps {
-            self.fluid_step(p);
+            self.fluid_step(p, team);
         }
     }
 
-    fn fluid_step(&mut self, p: &Particles) {
+    fn fluid_step(&mut self, p: &Particles, team: &Team) {
         let (n, h, l) = (self.fluid.n(), self.h(), self.fluid.l);
         let dt_f = self.elapsed;
         let cells = n * n * n;
-        let mut f = [vec![0.0; cells], vec![0.0; cells], vec![0.0; cells]];
+        let f = &mut self.force;
+        for c in f.iter_mut() {
+            c.clear();
+            c.resize(cells, 0.0);
+        }
         // The spread reaction, and the mean pressure gradient: the particles' drive (and weight)
         // taken from the fluid. A fluid held at rest (one-way) takes neither.
         let mut uniform = Vec3::zeros();
         if self.two_way {
             for (x, j) in p.pos.iter().zip(&self.impulse) {
-                spread(&mut f, x, &(-j / dt_f), n, h);
+                spread(f, x, &(-j / dt_f), n, h);
             }
             let m_p: f64 = p.mass.iter().sum();
             let carried = self.drive_impulse / dt_f + self.body.unwrap_or_else(Vec3::zeros);
             uniform = -carried * m_p / (l * l * l);
         }
-        let mean_u = self.mean_velocity();
-        for a in 0..3 {
-            for v in f[a].iter_mut() {
+        for (a, c) in f.iter_mut().enumerate() {
+            for v in c.iter_mut() {
                 *v = (*v + uniform[a]) / self.rho_f;
             }
         }
+        let mean_u = self.mean_velocity();
         let visc = |s: &SpectralFluid| self.rho_f * s.nu * s.enstrophy() * l * l * l;
         let before = visc(&self.fluid);
-        let u_before = match self.seen.take() {
-            Some(seen) => seen,
-            None => std::mem::take(&mut self.u),
-        };
-        self.fluid.step_forced(dt_f, &f);
+        // The field the drag saw over the step moves to `before`; its slot takes the old buffer.
+        let mut u_before = std::mem::take(&mut self.before);
+        std::mem::swap(&mut u_before, self.seen.as_mut().unwrap_or(&mut self.u));
+        self.fluid.step_forced(dt_f, &self.force, team);
         let after = visc(&self.fluid);
-        self.u = self.fluid.velocity();
-        self.seen = self.fluid.filtered_velocity();
+        self.fluid.velocity_into(&mut self.u, team);
+        if let Some(seen) = self.seen.as_mut() {
+            self.fluid.filtered_velocity_into(seen, team);
+        }
         let u_after = self.coupling_field();
         // The work of the spread reaction on the fluid over its step, trapezoid in time: the
         // spread and the interpolation are adjoint, and the parts of the force the projection
@@ -393,6 +399,7 @@ impl FluidEffect {
             0.0
         };
         self.counters.drag_on_fluid += on_f;
+        self.before = u_before;
         let mean_after = self.mean_velocity();
         self.counters.viscous += 0.5 * (before + after) * dt_f;
         self.counters.drive_on_fluid +=
@@ -404,7 +411,7 @@ impl FluidEffect {
             // not see it), ch8-9 §3.
             let others = self.coef.len().saturating_sub(1) as f64 / self.coef.len().max(1) as f64;
             let screening = others * self.coef.iter().sum::<f64>() / (self.rho_f * l * l * l);
-            sf.step(&p.pos, &self.impulse, dt_f, screening);
+            sf.step(&p.pos, &self.impulse, dt_f, screening, team);
         }
         for j in self.impulse.iter_mut() {
             *j = Vec3::zeros();
@@ -534,13 +541,15 @@ impl FluidEffect {
         self.substeps
     }
 
-    /// Heap memory of the fluid effect [bytes].
+    /// Heap memory of the fluid effect [bytes]: the fluid with the grids its step works in,
+    /// the grid copies the particles read, and the per-particle coupling state.
     pub fn heap_bytes(&self) -> usize {
-        let cells = self.u[0].len();
-        // Spectral state (3 complex) + physical copy (3, and 3 filtered) + scratch of one step
-        // (about 12 complex).
-        let copies = if self.seen.is_some() { 6 } else { 3 };
-        cells * (3 * 16 + copies * 8 + 12 * 16)
+        let grids = |g: &[Vec<f64>; 3]| g.iter().map(|c| c.capacity() * 8).sum::<usize>();
+        self.fluid.heap_bytes()
+            + grids(&self.u)
+            + self.seen.as_ref().map_or(0, grids)
+            + grids(&self.before)
+            + grids(&self.force)
             + self.phi.capacity() * 8
             + (self.drag.capacity() + self.impulse.capacity()) * 24
             + self.coef.capacity() * 8

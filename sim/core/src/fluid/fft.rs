@@ -2,7 +2,7 @@
 //! of an n³ grid stored x-fastest, done as 1-D transforms along x, y and z. Forward is
 //! unnormalised (X_k = Σ x_j e^{−2πi jk/n}); the inverse divides by n per axis.
 
-use rayon::prelude::*;
+use crate::par::{each_block, Team};
 
 /// A complex number.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -52,6 +52,10 @@ impl std::ops::Sub for C64 {
     }
 }
 
+/// Largest transform size: the scene's grid limit, and the length of the stack line the strided
+/// passes of [`fft3_in`] transform through.
+pub const MAX_N: usize = 256;
+
 /// Precomputed twiddles and bit reversal for one size.
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -61,11 +65,11 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// A plan for size `n` (a power of two, ≥ 2).
+    /// A plan for size `n` (a power of two in [2, [`MAX_N`]]).
     pub fn new(n: usize) -> Self {
         assert!(
-            n >= 2 && n.is_power_of_two(),
-            "FFT size {n} is not a power of two"
+            (2..=MAX_N).contains(&n) && n.is_power_of_two(),
+            "FFT size {n} is not a power of two in [2, {MAX_N}]"
         );
         let bits = n.trailing_zeros();
         let rev = (0..n)
@@ -78,6 +82,11 @@ impl Plan {
             })
             .collect();
         Self { n, rev, tw }
+    }
+
+    /// Heap memory of the bit reversal and twiddles [bytes].
+    pub fn heap_bytes(&self) -> usize {
+        self.rev.capacity() * std::mem::size_of::<usize>() + self.tw.capacity() * 16
     }
 
     /// In-place transform of `x` (len n); `inverse` conjugates the twiddles (no 1/n).
@@ -109,46 +118,46 @@ impl Plan {
     }
 }
 
-/// Grids below this many cells are transformed on one thread: the hand-off to the pool costs
+/// Grids below this many cells are transformed on one thread: the hand-off to the team costs
 /// more than the transform.
 const PARALLEL_CELLS: usize = 1 << 15;
 
-/// Runs `f` on every chunk of `len` elements of `g`, in parallel for large grids.
-fn each_chunk<T: Send>(g: &mut [T], len: usize, big: bool, f: impl Fn(&mut [T]) + Sync) {
-    if big {
-        g.par_chunks_mut(len).for_each(&f);
-    } else {
-        g.chunks_mut(len).for_each(&f);
-    }
-}
-
 /// 3-D transform of an n³ grid (x fastest), in place; the inverse includes 1/n³.
 pub fn fft3(plan: &Plan, g: &mut [C64], inverse: bool) {
+    fft3_in(plan, g, inverse, &mut Vec::new(), &Team::default());
+}
+
+/// [`fft3`] on the threads of `team` (grids from [`PARALLEL_CELLS`], plane by plane), with the
+/// transposition grid of the z pass kept by the caller (`scratch`, resized to the grid on
+/// first use), so that a transform in a time step allocates nothing.
+pub fn fft3_in(plan: &Plan, g: &mut [C64], inverse: bool, scratch: &mut Vec<C64>, team: &Team) {
     let n = plan.n;
     let big = g.len() >= PARALLEL_CELLS;
     // x and y inside each z-plane (contiguous n² cells): rows, then the strided columns
-    // through a scratch line.
-    each_chunk(g, n * n, big, |plane| {
+    // through a line on the stack.
+    each_block(team, g, n * n, big, |_, plane| {
         for row in plane.chunks_mut(n) {
             plan.run(row, inverse);
         }
-        let mut line = vec![C64::default(); n];
+        let mut buf = [C64::default(); MAX_N];
+        let line = &mut buf[..n];
         for x in 0..n {
             for (y, v) in line.iter_mut().enumerate() {
                 *v = plane[x + n * y];
             }
-            plan.run(&mut line, inverse);
+            plan.run(line, inverse);
             for (y, v) in line.iter().enumerate() {
                 plane[x + n * y] = *v;
             }
         }
     });
     // z: transpose to z-fastest lines, transform, transpose back.
-    let mut t = vec![C64::default(); g.len()];
+    scratch.resize(g.len(), C64::default());
+    let t = &mut scratch[..];
     {
         let src: &[C64] = g;
         // Block y holds the z-lines of that y, t[(y n + x) n + z].
-        let fill = |(y, block): (usize, &mut [C64])| {
+        each_block(team, t, n * n, big, |y, block| {
             for x in 0..n {
                 let line = &mut block[x * n..(x + 1) * n];
                 for (z, v) in line.iter_mut().enumerate() {
@@ -156,29 +165,19 @@ pub fn fft3(plan: &Plan, g: &mut [C64], inverse: bool) {
                 }
                 plan.run(line, inverse);
             }
-        };
-        if big {
-            t.par_chunks_mut(n * n).enumerate().for_each(fill);
-        } else {
-            t.chunks_mut(n * n).enumerate().for_each(fill);
-        }
+        });
     }
-    let src: &[C64] = &t;
-    let back = |(z, plane): (usize, &mut [C64])| {
+    let src: &[C64] = t;
+    each_block(team, g, n * n, big, |z, plane| {
         for y in 0..n {
             for x in 0..n {
                 plane[x + n * y] = src[(y * n + x) * n + z];
             }
         }
-    };
-    if big {
-        g.par_chunks_mut(n * n).enumerate().for_each(back);
-    } else {
-        g.chunks_mut(n * n).enumerate().for_each(back);
-    }
+    });
     if inverse {
         let s = 1.0 / (n * n * n) as f64;
-        each_chunk(g, n * n, big, |plane| {
+        each_block(team, g, n * n, big, |_, plane| {
             for v in plane.iter_mut() {
                 *v = v.scale(s);
             }

@@ -32,9 +32,10 @@
 //! same arithmetic on the same modes); what it leaves out is the advection of the particle's
 //! disturbance by the flow and the fluctuations of the others' positions and velocities.
 
+use super::fft::MAX_N;
 use super::spectral::SpectralFluid;
+use crate::par::{pieces, Blocks, Team};
 use crate::state::Vec3;
-use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// One kept Fourier mode.
@@ -67,10 +68,15 @@ pub struct SelfField {
     seen: Vec<Vec3>,
     /// Scratch of a reorder: one particle's modes.
     held: Vec<[f64; 6]>,
+    /// Each mode's decay over the last fluid step (kept, so that a step allocates nothing).
+    decay: Vec<f64>,
 }
 
-/// Particles per parallel task (one task holds modes × 48 bytes per particle).
-const CHUNK: usize = 64;
+/// Per-axis stencil factors a particle needs: 2 m_max + 1 with m_max = ⌊n/3⌋, n ≤ [`MAX_N`].
+const FACTORS: usize = 2 * (MAX_N / 3) + 1;
+
+/// S_a(m) per axis, m + m_max indexing (re, im).
+type Factors = [[(f64, f64); FACTORS]; 3];
 
 impl SelfField {
     /// For the modes `fluid` keeps, fluid density `rho_f`, and `particles` particles.
@@ -106,6 +112,7 @@ impl SelfField {
             s: vec![[0.0; 6]; particles * modes.len()],
             seen: vec![Vec3::zeros(); particles],
             held: Vec::new(),
+            decay: Vec::new(),
             modes,
             m_max,
             n,
@@ -138,29 +145,28 @@ impl SelfField {
     /// Per axis, S_a(m) = (1 − f) e^{−i k_m x_0} + f e^{−i k_m (x_0 + Δx)} for m in
     /// [−m_max, m_max], x_0 the node below x and f its fraction of the cell (the stencil of
     /// [`super::coupling::stencil`]).
-    fn factors(&self, x: &Vec3) -> [Vec<(f64, f64)>; 3] {
+    /// Written into `out` (on the caller's stack: a particle step's factors allocate nothing).
+    fn factors(&self, x: &Vec3, out: &mut Factors) {
         let (n, h, m_max) = (self.n, self.h, self.m_max);
         let nf = n as f64;
-        std::array::from_fn(|a| {
+        for (a, fa) in out.iter_mut().enumerate() {
             let mut s = x[a] / h;
             if !(0.0..nf).contains(&s) {
                 s = s.rem_euclid(nf);
             }
             let i0 = (s as usize).min(n - 1);
             let f = s - i0 as f64;
-            (-m_max..=m_max)
-                .map(|m| {
-                    let phase = -2.0 * PI * f64::from(m) / nf;
-                    let (s0, c0) = (phase * i0 as f64).sin_cos();
-                    let (s1, c1) = (phase * (i0 + 1) as f64).sin_cos();
-                    ((1.0 - f) * c0 + f * c1, (1.0 - f) * s0 + f * s1)
-                })
-                .collect()
-        })
+            for (m, v) in (-m_max..=m_max).zip(fa.iter_mut()) {
+                let phase = -2.0 * PI * f64::from(m) / nf;
+                let (s0, c0) = (phase * i0 as f64).sin_cos();
+                let (s1, c1) = (phase * (i0 + 1) as f64).sin_cos();
+                *v = ((1.0 - f) * c0 + f * c1, (1.0 - f) * s0 + f * s1);
+            }
+        }
     }
 
     /// S(k; x) for mode `md` from the per-axis factors.
-    fn stencil_transform(&self, fac: &[Vec<(f64, f64)>; 3], md: &Mode) -> (f64, f64) {
+    fn stencil_transform(&self, fac: &Factors, md: &Mode) -> (f64, f64) {
         let o = self.m_max;
         let [a, b, c] = [0, 1, 2].map(|ax| fac[ax][(md.m[ax] + o) as usize]);
         let ab = (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0);
@@ -171,7 +177,7 @@ impl SelfField {
     /// `impulse` [N s] of each particle, spread at `pos`, and the others' screening rate
     /// `screening` = γ [1/s] (module docs), then evaluates the velocity each one sees at `pos`
     /// until the next fluid step.
-    pub fn step(&mut self, pos: &[Vec3], impulse: &[Vec3], dt: f64, screening: f64) {
+    pub fn step(&mut self, pos: &[Vec3], impulse: &[Vec3], dt: f64, screening: f64, team: &Team) {
         let nm = self.modes.len();
         if nm == 0 {
             return;
@@ -180,25 +186,27 @@ impl SelfField {
             self.s = vec![[0.0; 6]; pos.len() * nm];
             self.seen = vec![Vec3::zeros(); pos.len()];
         }
-        let decay: Vec<f64> = self
-            .modes
-            .iter()
-            .map(|md| (-(self.nu * md.k2 + screening * md.screen) * dt).exp())
-            .collect();
+        let mut decay = std::mem::take(&mut self.decay);
+        decay.clear();
+        decay.extend(
+            self.modes
+                .iter()
+                .map(|md| (-(self.nu * md.k2 + screening * md.screen) * dt).exp()),
+        );
         let cells = (self.n * self.n * self.n) as f64;
         let to_density = -1.0 / (dt * self.rho_f * self.h.powi(3));
         let mut s = std::mem::take(&mut self.s);
         let mut seen = std::mem::take(&mut self.seen);
         let this = &*self;
-        let one = |i: usize, s: &mut [[f64; 6]]| -> Vec3 {
-            let fac = this.factors(&pos[i]);
+        let one = |i: usize, s: &mut [[f64; 6]], fac: &mut Factors| -> Vec3 {
+            this.factors(&pos[i], fac);
             let f = impulse[i] * to_density;
             let mut u = Vec3::zeros();
             for ((md, e), sm) in this.modes.iter().zip(&decay).zip(s.iter_mut()) {
                 // P f: the projection of the real force vector.
                 let kf = (md.k[0] * f.x + md.k[1] * f.y + md.k[2] * f.z) / md.k2;
                 let pf = Vec3::new(f.x - md.k[0] * kf, f.y - md.k[1] * kf, f.z - md.k[2] * kf);
-                let (sr, si) = this.stencil_transform(&fac, md);
+                let (sr, si) = this.stencil_transform(fac, md);
                 let c = 0.5 * dt * (1.0 + e) * md.gain;
                 // Twice the half space: each mode and its conjugate at −k.
                 let w = 2.0 * md.gain / cells;
@@ -213,16 +221,24 @@ impl SelfField {
             }
             u
         };
-        s.par_chunks_mut(nm * CHUNK)
-            .zip(seen.par_chunks_mut(CHUNK))
-            .enumerate()
-            .for_each(|(c, (sc, vc))| {
-                for (j, (sp, v)) in sc.chunks_mut(nm).zip(vc.iter_mut()).enumerate() {
-                    *v = one(c * CHUNK + j, sp);
+        let len = seen.len();
+        team.scatter(
+            pieces(
+                (Blocks(&mut s, nm), &mut seen[..], 0..len),
+                len,
+                team.parts(),
+            ),
+            |(Blocks(sc, _), vc, range)| {
+                let mut fac = [[(0.0, 0.0); FACTORS]; 3];
+                for ((i, sp), v) in range.zip(sc.chunks_mut(nm)).zip(vc.iter_mut()) {
+                    *v = one(i, sp, &mut fac);
                 }
-            });
+            },
+            |()| {},
+        );
         self.s = s;
         self.seen = seen;
+        self.decay = decay;
     }
 
     /// Reorders the particles by `perm` (new index k holds old particle `perm.order()[k]`),
@@ -277,6 +293,7 @@ impl SelfField {
         self.s.capacity() * Self::BYTES_PER_MODE
             + self.seen.capacity() * 24
             + self.modes.capacity() * std::mem::size_of::<Mode>()
+            + (self.held.capacity() * 6 + self.decay.capacity()) * 8
     }
 }
 
@@ -320,6 +337,7 @@ mod tests {
     fn the_tracked_disturbance_is_the_solvers_response_to_the_particles_force() {
         let (n, l, nu, rho_f) = (8, 6.0, 0.3, 2.0);
         let h = l / n as f64;
+        let team = Team::default();
         for filter in [0.0, 1.7] {
             let z = vec![0.0; n * n * n];
             let mut fluid = SpectralFluid::new(n, l, nu, [z.clone(), z.clone(), z]);
@@ -344,8 +362,8 @@ mod tests {
                         *v /= rho_f;
                     }
                 }
-                fluid.step_forced(dt, &f);
-                sf.step(&[x], &[j], dt, 0.0);
+                fluid.step_forced(dt, &f, &team);
+                sf.step(&[x], &[j], dt, 0.0, &team);
                 let u = fluid
                     .filtered_velocity()
                     .unwrap_or_else(|| fluid.velocity());

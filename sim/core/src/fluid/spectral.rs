@@ -5,7 +5,8 @@
 //! Heun's method with the viscous term integrated exactly (integrating factor e^{−νk²Δt}), so a
 //! mode whose nonlinear term is a pure gradient (Taylor-Green) decays at exactly the viscous rate.
 
-use super::fft::{fft3, Plan, C64};
+use super::fft::{fft3_in, Plan, C64};
+use crate::par::Team;
 
 /// The fluid state: the velocity in Fourier space.
 pub struct SpectralFluid {
@@ -21,6 +22,41 @@ pub struct SpectralFluid {
     keep: Vec<bool>,
     /// Gain G(k) of the coupling filter per mode (None: no filter).
     gain: Option<Vec<f64>>,
+    /// The grids a step works in, kept so that a step allocates nothing.
+    work: Work,
+}
+
+/// Three complex grids, one per component.
+type Field = [Vec<C64>; 3];
+
+/// The grids of the nonlinear term: the vorticity and the velocity brought to the grid (each
+/// transformed in place, its real part read), and the transposition of the z pass.
+#[derive(Default)]
+struct Grids {
+    w: Field,
+    ug: Field,
+    t: Vec<C64>,
+}
+
+/// What one step of [`SpectralFluid::advance`] works in: the viscous factors e^{−νk²Δt} of the
+/// last Δt, the two nonlinear terms, Heun's predictor, the transformed forcing, and the grids
+/// of the nonlinear term. Sized on first use; a step then reuses them.
+#[derive(Default)]
+struct Work {
+    e: Vec<f64>,
+    e_dt: f64,
+    n0: Field,
+    n1: Field,
+    star: Field,
+    force: Field,
+    grids: Grids,
+}
+
+/// Resizes each component of `f` to `cells` (no allocation once it has that size).
+fn size(f: &mut Field, cells: usize) {
+    for c in f.iter_mut() {
+        c.resize(cells, C64::default());
+    }
 }
 
 /// Integer wavenumber of index j on an n-point axis, in (−n/2, n/2].
@@ -67,9 +103,10 @@ impl SpectralFluid {
             }
             k2[i] = k[0][i] * k[0][i] + k[1][i] * k[1][i] + k[2][i] * k[2][i];
         }
-        let to_hat = |v: Vec<f64>| {
+        let (mut t, team) = (Vec::new(), Team::default());
+        let mut to_hat = |v: Vec<f64>| {
             let mut g: Vec<C64> = v.into_iter().map(|x| C64::new(x, 0.0)).collect();
-            fft3(&plan, &mut g, false);
+            fft3_in(&plan, &mut g, false, &mut t, &team);
             g
         };
         let [ux, uy, uz] = u;
@@ -83,6 +120,7 @@ impl SpectralFluid {
             keep,
             plan,
             gain: None,
+            work: Work::default(),
         };
         let mut u = std::mem::take(&mut f.u);
         f.project(&mut u);
@@ -125,10 +163,34 @@ impl SpectralFluid {
         self.keep[i]
     }
 
-    fn to_grid(&self, h: &[C64]) -> Vec<f64> {
-        let mut g = h.to_vec();
-        fft3(&self.plan, &mut g, true);
-        g.into_iter().map(|c| c.re).collect()
+    /// The grid values of the coefficients `h`, each scaled by `gain` when given, into `out`,
+    /// through the complex grid `c` and the transposition `t`.
+    fn to_grid_into(
+        &self,
+        h: &[C64],
+        gain: Option<&[f64]>,
+        out: &mut Vec<f64>,
+        (c, t): (&mut Vec<C64>, &mut Vec<C64>),
+        team: &Team,
+    ) {
+        c.clear();
+        match gain {
+            Some(g) => c.extend(h.iter().zip(g).map(|(c, g)| c.scale(*g))),
+            None => c.extend_from_slice(h),
+        }
+        fft3_in(&self.plan, c, true, t, team);
+        out.clear();
+        out.extend(c.iter().map(|c| c.re));
+    }
+
+    /// The velocity on the grid, filtered when `filtered` and the fluid has a filter, into
+    /// `out`, through the grids `g`.
+    fn grid_velocity(&self, filtered: bool, out: &mut [Vec<f64>; 3], g: &mut Grids, team: &Team) {
+        let gain = if filtered { self.gain.as_deref() } else { None };
+        let [c, _, _] = &mut g.w;
+        for (h, o) in self.u.iter().zip(out.iter_mut()) {
+            self.to_grid_into(h, gain, o, (c, &mut g.t), team);
+        }
     }
 
     /// The Fourier coefficients of the velocity (x-fastest, n³ each): the whole state, as a
@@ -213,105 +275,152 @@ impl SpectralFluid {
     /// The grid velocity the particles see: filtered by [`Self::set_filter`], None without a
     /// filter (then it is [`Self::velocity`]).
     pub fn filtered_velocity(&self) -> Option<[Vec<f64>; 3]> {
-        let g = self.gain.as_ref()?;
-        Some(std::array::from_fn(|a| {
-            let h: Vec<C64> = self.u[a].iter().zip(g).map(|(c, g)| c.scale(*g)).collect();
-            self.to_grid(&h)
-        }))
+        self.gain.as_ref()?;
+        let mut out = Default::default();
+        self.grid_velocity(true, &mut out, &mut Grids::default(), &Team::default());
+        Some(out)
     }
 
     /// Grid velocities (x-fastest).
     pub fn velocity(&self) -> [Vec<f64>; 3] {
-        [
-            self.to_grid(&self.u[0]),
-            self.to_grid(&self.u[1]),
-            self.to_grid(&self.u[2]),
-        ]
+        let mut out = Default::default();
+        self.grid_velocity(false, &mut out, &mut Grids::default(), &Team::default());
+        out
     }
 
-    /// P[u × ω], dealiased.
-    fn nonlinear(&self, u: &[Vec<C64>; 3]) -> [Vec<C64>; 3] {
+    /// [`Self::velocity`] into `out`, through the kept grids and on the threads of `team`: no
+    /// allocation once `out` has been sized by an earlier call.
+    pub fn velocity_into(&mut self, out: &mut [Vec<f64>; 3], team: &Team) {
+        let mut g = std::mem::take(&mut self.work.grids);
+        self.grid_velocity(false, out, &mut g, team);
+        self.work.grids = g;
+    }
+
+    /// [`Self::filtered_velocity`] into `out` the same way; false, `out` untouched, without a
+    /// filter.
+    pub fn filtered_velocity_into(&mut self, out: &mut [Vec<f64>; 3], team: &Team) -> bool {
+        let filtered = self.gain.is_some();
+        if filtered {
+            let mut g = std::mem::take(&mut self.work.grids);
+            self.grid_velocity(true, out, &mut g, team);
+            self.work.grids = g;
+        }
+        filtered
+    }
+
+    /// P[u × ω], dealiased, into `out`.
+    fn nonlinear(&self, u: &Field, out: &mut Field, g: &mut Grids, team: &Team) {
         let cells = u[0].len();
-        // ω̂ = i k × û.
-        let w: [Vec<C64>; 3] = std::array::from_fn(|a| {
+        size(&mut g.w, cells);
+        size(&mut g.ug, cells);
+        size(out, cells);
+        // ω̂ = i k × û, then ω and u on the grid (real parts of the inverse transforms).
+        for a in 0..3 {
             let (b, c) = ((a + 1) % 3, (a + 2) % 3);
-            (0..cells)
-                .map(|i| (u[c][i].scale(self.k[b][i]) - u[b][i].scale(self.k[c][i])).times_i())
-                .collect()
-        });
-        let ug: [Vec<f64>; 3] = std::array::from_fn(|a| self.to_grid(&u[a]));
-        let wg: [Vec<f64>; 3] = std::array::from_fn(|a| self.to_grid(&w[a]));
-        let mut nl: [Vec<C64>; 3] = std::array::from_fn(|a| {
+            for (i, w) in g.w[a].iter_mut().enumerate() {
+                *w = (u[c][i].scale(self.k[b][i]) - u[b][i].scale(self.k[c][i])).times_i();
+            }
+            fft3_in(&self.plan, &mut g.w[a], true, &mut g.t, team);
+            g.ug[a].copy_from_slice(&u[a]);
+            fft3_in(&self.plan, &mut g.ug[a], true, &mut g.t, team);
+        }
+        let (ug, wg) = (&g.ug, &g.w);
+        for (a, o) in out.iter_mut().enumerate() {
             let (b, c) = ((a + 1) % 3, (a + 2) % 3);
-            let mut g: Vec<C64> = (0..cells)
-                .map(|i| C64::new(ug[b][i] * wg[c][i] - ug[c][i] * wg[b][i], 0.0))
-                .collect();
-            fft3(&self.plan, &mut g, false);
-            for (v, keep) in g.iter_mut().zip(&self.keep) {
+            for (i, v) in o.iter_mut().enumerate() {
+                *v = C64::new(ug[b][i].re * wg[c][i].re - ug[c][i].re * wg[b][i].re, 0.0);
+            }
+            fft3_in(&self.plan, o, false, &mut g.t, team);
+            for (v, keep) in o.iter_mut().zip(&self.keep) {
                 if !keep {
                     *v = C64::default();
                 }
             }
-            g
-        });
-        self.project(&mut nl);
-        nl
+        }
+        self.project(out);
     }
 
-    /// One step of Δt (Heun with the exact viscous factor).
-    pub fn step(&mut self, dt: f64) {
-        self.advance(dt, None);
+    /// One step of Δt (Heun with the exact viscous factor), its transforms on the threads of
+    /// `team`.
+    pub fn step(&mut self, dt: f64, team: &Team) {
+        self.advance(dt, false, team);
     }
 
     /// One step of Δt with a body force per unit mass on the grid (x-fastest), held over the
     /// step; its mean (k = 0) changes the fluid's momentum, the rest is projected and dealiased.
-    pub fn step_forced(&mut self, dt: f64, f: &[Vec<f64>; 3]) {
-        let mut fh: [Vec<C64>; 3] = std::array::from_fn(|a| {
-            let mut g: Vec<C64> = f[a].iter().map(|&x| C64::new(x, 0.0)).collect();
-            fft3(&self.plan, &mut g, false);
+    pub fn step_forced(&mut self, dt: f64, f: &[Vec<f64>; 3], team: &Team) {
+        let mut w = std::mem::take(&mut self.work);
+        for (fh, fa) in w.force.iter_mut().zip(f) {
+            fh.clear();
+            fh.extend(fa.iter().map(|&x| C64::new(x, 0.0)));
+            fft3_in(&self.plan, fh, false, &mut w.grids.t, team);
             if let Some(gain) = &self.gain {
-                for (v, g) in g.iter_mut().zip(gain) {
+                for (v, g) in fh.iter_mut().zip(gain) {
                     *v = v.scale(*g);
                 }
             }
-            g
-        });
-        self.project(&mut fh);
+        }
+        self.project(&mut w.force);
         // Forcing at modes the grid does not resolve is dropped; the mean (k = 0), the only
         // mode that carries momentum, is kept.
-        self.dealias(&mut fh);
-        self.advance(dt, Some(&fh));
+        self.dealias(&mut w.force);
+        self.work = w;
+        self.advance(dt, true, team);
     }
 
-    fn advance(&mut self, dt: f64, force: Option<&[Vec<C64>; 3]>) {
-        let e: Vec<f64> = self
-            .k2
-            .iter()
-            .map(|k2| (-self.nu * k2 * dt).exp())
-            .collect();
-        let add = |mut nl: [Vec<C64>; 3]| {
-            if let Some(f) = force {
+    /// Heun's step; `forced`: with the transformed forcing in the work's `force`.
+    fn advance(&mut self, dt: f64, forced: bool, team: &Team) {
+        let mut w = std::mem::take(&mut self.work);
+        let cells = self.k2.len();
+        if w.e.len() != cells || w.e_dt != dt {
+            w.e.clear();
+            w.e.extend(self.k2.iter().map(|k2| (-self.nu * k2 * dt).exp()));
+            w.e_dt = dt;
+        }
+        let add = |nl: &mut Field, force: &Field| {
+            if forced {
                 for a in 0..3 {
-                    for (v, g) in nl[a].iter_mut().zip(&f[a]) {
+                    for (v, g) in nl[a].iter_mut().zip(&force[a]) {
                         *v = *v + *g;
                     }
                 }
             }
-            nl
         };
-        let n0 = add(self.nonlinear(&self.u));
-        let star: [Vec<C64>; 3] = std::array::from_fn(|a| {
-            (0..e.len())
-                .map(|i| (self.u[a][i] + n0[a][i].scale(dt)).scale(e[i]))
-                .collect()
-        });
-        let n1 = add(self.nonlinear(&star));
+        self.nonlinear(&self.u, &mut w.n0, &mut w.grids, team);
+        add(&mut w.n0, &w.force);
+        size(&mut w.star, cells);
         for a in 0..3 {
-            for i in 0..e.len() {
-                self.u[a][i] = (self.u[a][i] + n0[a][i].scale(0.5 * dt)).scale(e[i])
-                    + n1[a][i].scale(0.5 * dt);
+            for (i, s) in w.star[a].iter_mut().enumerate() {
+                *s = (self.u[a][i] + w.n0[a][i].scale(dt)).scale(w.e[i]);
             }
         }
+        self.nonlinear(&w.star, &mut w.n1, &mut w.grids, team);
+        add(&mut w.n1, &w.force);
+        for a in 0..3 {
+            for i in 0..cells {
+                self.u[a][i] = (self.u[a][i] + w.n0[a][i].scale(0.5 * dt)).scale(w.e[i])
+                    + w.n1[a][i].scale(0.5 * dt);
+            }
+        }
+        self.work = w;
+    }
+
+    /// Heap memory of the fluid's state, wavenumbers, filter and the grids a step works in
+    /// [bytes].
+    pub fn heap_bytes(&self) -> usize {
+        let field = |f: &Field| f.iter().map(|c| c.capacity() * 16).sum::<usize>();
+        let w = &self.work;
+        field(&self.u)
+            + self.k.iter().map(|k| k.capacity() * 8).sum::<usize>()
+            + (self.k2.capacity() + w.e.capacity()) * 8
+            + self.keep.capacity()
+            + self.gain.as_ref().map_or(0, |g| g.capacity() * 8)
+            + [&w.n0, &w.n1, &w.star, &w.force, &w.grids.w, &w.grids.ug]
+                .into_iter()
+                .map(field)
+                .sum::<usize>()
+            + w.grids.t.capacity() * 16
+            + self.plan.heap_bytes()
     }
 
     /// Kinetic energy per unit mass, ½⟨|u|²⟩ over the box (Parseval).
@@ -398,7 +507,7 @@ mod tests {
             vec![0.0; n * n * n],
         ];
         let before = mean(&f);
-        f.step_forced(0.1, &push);
+        f.step_forced(0.1, &push, &Team::default());
         assert!(
             (mean(&f) - before - 0.05).abs() < 1e-12,
             "{}",
@@ -419,7 +528,7 @@ mod tests {
         let e0 = f.energy();
         assert!((e0 - 0.25).abs() < 1e-12, "E0 = {e0}");
         for _ in 0..200 {
-            f.step(dt);
+            f.step(dt, &Team::default());
         }
         let want = e0 * (-4.0 * nu * 2.0).exp();
         let rel = (f.energy() / want - 1.0).abs();
@@ -449,11 +558,11 @@ mod tests {
             }),
         );
         for _ in 0..100 {
-            f.step(dt);
+            f.step(dt, &Team::default());
         }
         let e_prev = f.energy();
         let om = f.enstrophy();
-        f.step(dt);
+        f.step(dt, &Team::default());
         let om1 = f.enstrophy();
         let rate = (f.energy() - e_prev) / dt;
         let want = -nu * 0.5 * (om + om1);

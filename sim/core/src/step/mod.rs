@@ -471,7 +471,7 @@ impl Stepper {
             c.add_heating(&world.particles, &world.domain, dt);
         }
         if let Some(f) = self.fluid.as_mut() {
-            f.exchange(&world.particles, dt);
+            f.exchange(&world.particles, dt, &self.team);
         }
         world.step += 1;
         world.time += dt;
@@ -549,7 +549,7 @@ impl Stepper {
         let Some(fl) = self.fluid.as_mut() else {
             return;
         };
-        fl.evaluate(p);
+        fl.evaluate(p, &self.team);
         self.forces.unlist();
         let g = fl.acceleration();
         for ((f, d), m) in self.forces.force.iter_mut().zip(fl.drag()).zip(&p.mass) {
