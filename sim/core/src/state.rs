@@ -172,9 +172,42 @@ pub fn make_room<T>(v: &mut Vec<T>, need: usize) {
     }
 }
 
+/// Entries a buffer may hold unused beyond a quarter of its need before [`fit_room`] gives
+/// them back: a few kilobytes, so that a short list wandering in length never shrinks and
+/// regrows.
+const SPARE_ENTRIES: usize = 1024;
+
+/// [`make_room`], and memory given back: a buffer holding more than a quarter beyond `need`
+/// (and [`SPARE_ENTRIES`]) is shrunk to `need` and an eighth. A packing started on a lattice
+/// lists a third more pairs than once it has melted, and kept that room for the whole run; a
+/// settled run's need wanders by a few per cent, within the quarter, so it never shrinks (and
+/// never allocates).
+pub fn fit_room<T>(v: &mut Vec<T>, need: usize) {
+    if v.capacity() > need + need / 4 + SPARE_ENTRIES {
+        v.shrink_to(need + need / 8);
+    }
+    make_room(v, need);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn room_grows_by_an_eighth_and_is_given_back_past_a_quarter() {
+        let mut v: Vec<u32> = Vec::new();
+        fit_room(&mut v, 80_000);
+        assert!((90_000..91_000).contains(&v.capacity()), "{}", v.capacity());
+        // A need a few per cent lower keeps the room; one a third lower gives it back.
+        fit_room(&mut v, 76_000);
+        assert!(v.capacity() >= 90_000, "{}", v.capacity());
+        fit_room(&mut v, 60_000);
+        assert!((60_000..68_000).contains(&v.capacity()), "{}", v.capacity());
+        // A short list keeps its few kilobytes.
+        let mut w: Vec<u32> = Vec::with_capacity(1100);
+        fit_room(&mut w, 100);
+        assert!(w.capacity() >= 1100);
+    }
 
     #[test]
     fn inertia_is_solid_sphere() {

@@ -338,11 +338,18 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
         );
         if threads == a.threads_list[0] {
             let (pb, sb) = (b.world.particles.heap_bytes(), b.stepper.heap_bytes());
+            let kernel = b.stepper.kernel();
+            let (kb, lb) = (kernel.heap_bytes(), kernel.list().heap_bytes());
+            let per = |bytes: usize| bytes as f64 / n as f64;
             println!(
-                "grains memory: {:.0} bytes per particle (particles {:.0}, forces, neighbour list and pair scratch {:.0})",
-                (pb + sb) as f64 / n as f64,
-                pb as f64 / n as f64,
-                sb as f64 / n as f64
+                "grains memory: {:.0} bytes per particle (particles {:.0}, forces {:.0}, neighbour list {:.0}, contact history and pair scratch {:.0}; {:.2} listed pairs and {:.2} contacts per particle)",
+                per(pb + sb),
+                per(pb),
+                per(sb - kb),
+                per(lb),
+                per(kb - lb),
+                kernel.list().len() as f64 / n as f64,
+                kernel.history(&b.world.particles).len() as f64 / n as f64,
             );
         }
         rows.push(Row {

@@ -5,7 +5,7 @@ use super::cells::CellGrid;
 use crate::domain::PeriodicBox;
 use crate::par::{light_parts, pieces, Team};
 use crate::permutation::Permutation;
-use crate::state::{make_room, Vec3};
+use crate::state::{fit_room, make_room, Vec3};
 
 /// Marker for "no old pair" in the rebuild map.
 pub const NO_PAIR: u32 = u32::MAX;
@@ -34,7 +34,12 @@ pub struct VerletList {
     pub rev: Vec<u32>,
     /// Starts of the transposed rows (empty until [`Self::build_transposed`]).
     pub rev_start: Vec<u32>,
-    pos_at_build: Vec<Vec3>,
+    /// Positions at the build, rounded to f32 (the skin test needs them to a small fraction of
+    /// the skin only; half the bytes of the scan and of the memory).
+    pos_at_build: Vec<[f32; 3]>,
+    /// What the rounding can hide of a displacement [m]: |x − f32(x)| ≤ √3 2⁻²⁴ max|x_a|, twice
+    /// for the strain term of a sheared scan (γ̇ Δt < 1 whenever it runs).
+    rounding_at_build: f64,
     /// Lees-Edwards image offset at the build [m] (0 without shear).
     offset_at_build: f64,
     /// The cells of the last build (or cell order), buffers kept.
@@ -42,6 +47,9 @@ pub struct VerletList {
     /// Per piece of a build, the rows found (the j of each pair, then the count of each row);
     /// the first piece's are a reorder's scratch too.
     found: Vec<(Vec<u32>, Vec<u32>)>,
+    /// Whether the list has been reordered: then the first piece's buffer keeps room for the
+    /// whole list (a reorder's new rows) through the builds in between.
+    reordered: bool,
     /// Largest listed centre distance at the build, 2 r_max + reach + skin [m].
     range_at_build: f64,
     /// Number of builds so far.
@@ -111,7 +119,7 @@ impl VerletList {
                 .map(|(js, counts)| (js.capacity() + counts.capacity()) * size_of::<u32>())
                 .sum::<usize>()
             + self.grid.heap_bytes()
-            + self.pos_at_build.capacity() * size_of::<Vec3>()
+            + self.pos_at_build.capacity() * size_of::<[f32; 3]>()
     }
 
     /// True when some pair may have closed by the skin since the last build (or never built):
@@ -168,7 +176,13 @@ impl VerletList {
                 return false;
             }
         }
-        let lim = half * half;
+        // The scan sees the displacement from the rounded position: a particle is taken to
+        // have moved skin/2 once the seen one is within the rounding of it.
+        let seen_half = half - self.rounding_at_build;
+        if seen_half <= 0.0 {
+            return true;
+        }
+        let lim = seen_half * seen_half;
         let mid = 0.5 * domain.lengths().y;
         self.scans += 1;
         let n = pos.len();
@@ -177,6 +191,7 @@ impl VerletList {
             pieces((pos, &self.pos_at_build[..]), n, light_parts(team, n)),
             |(xs, x0s)| {
                 xs.iter().zip(x0s).fold(0.0f64, |m, (x, x0)| {
+                    let x0 = Vec3::new(f64::from(x0[0]), f64::from(x0[1]), f64::from(x0[2]));
                     let mut d = domain.min_image(x - x0);
                     d.x -= strain * (x0.y - mid);
                     m.max(d.norm_squared())
@@ -184,8 +199,8 @@ impl VerletList {
             },
             |m| d2 = d2.max(m),
         );
-        // The scan's exact maximum is the bound from here on.
-        self.moved = d2.sqrt();
+        // The scan's maximum and the rounding are the bound from here on.
+        self.moved = d2.sqrt() + self.rounding_at_build;
         d2 > lim
     }
 
@@ -209,6 +224,7 @@ impl VerletList {
         if self.found.is_empty() {
             self.found.push(Default::default());
         }
+        self.reordered = true;
         let (spare, row) = {
             let f = &mut self.found[0];
             (&mut f.0, &mut f.1)
@@ -227,9 +243,11 @@ impl VerletList {
             row[k + 1] += row[k];
         }
         spare.clear();
+        fit_room(spare, pairs);
         spare.resize(pairs, 0);
         let map = &mut self.pi;
         map.clear();
+        fit_room(map, pairs);
         map.resize(pairs, 0);
         for i in (0..rows).rev() {
             for q in (self.row[i] as usize..self.row[i + 1] as usize).rev() {
@@ -351,16 +369,18 @@ impl VerletList {
         self.found
             .resize_with(parts.max(self.found.len()), Default::default);
         let (grid, old_row) = (&self.grid, &self.row);
+        let whole = if self.reordered { self.pj.len() } else { 0 };
         team.scatter(
             pieces(0..n, n, parts).zip(self.found.iter_mut()),
             |(is, (js, counts)): (std::ops::Range<usize>, &mut (Vec<u32>, Vec<u32>))| {
                 js.clear();
                 counts.clear();
                 make_room(counts, is.len());
-                // Room for as many pairs as the old list had here.
+                // Room for as many pairs as the old list had here (the whole list in the first
+                // piece's buffer, once the reorders use it).
                 if old_row.len() == n + 1 {
                     let old = (old_row[is.end] - old_row[is.start]) as usize;
-                    make_room(js, old);
+                    fit_room(js, if is.start == 0 { old.max(whole) } else { old });
                 }
                 for i in is {
                     let s0 = js.len();
@@ -370,6 +390,11 @@ impl VerletList {
                             let d = domain.min_image(pos[i] - pos[j]);
                             let lim = radius[i] + radius[j] + range;
                             if d.norm_squared() < lim * lim {
+                                // Short of room (a first build, a denser piece): an eighth
+                                // more, not the push's doubling.
+                                if js.len() == js.capacity() {
+                                    js.reserve_exact(js.len() / 8 + 64);
+                                }
                                 js.push(j as u32);
                             }
                         }
@@ -397,7 +422,7 @@ impl VerletList {
         let total: usize = found.iter().map(|(js, _)| js.len()).sum();
         let map = &mut self.pi;
         map.clear();
-        make_room(map, total);
+        fit_room(map, total);
         for (i, js) in rows().enumerate() {
             let (mut a, b) = if old_rows {
                 (self.row[i] as usize, self.row[i + 1] as usize)
@@ -416,7 +441,7 @@ impl VerletList {
             }
         }
         self.pj.clear();
-        make_room(&mut self.pj, total);
+        fit_room(&mut self.pj, total);
         self.row.clear();
         make_room(&mut self.row, n + 1);
         self.row.push(0);
@@ -429,7 +454,12 @@ impl VerletList {
         self.rev.clear();
         self.rev_start.clear();
         self.pos_at_build.clear();
-        self.pos_at_build.extend_from_slice(pos);
+        let mut far = 0.0f64;
+        self.pos_at_build.extend(pos.iter().map(|x| {
+            far = far.max(x.amax());
+            [x.x as f32, x.y as f32, x.z as f32]
+        }));
+        self.rounding_at_build = 2.0 * 3f64.sqrt() * far * f64::from(f32::EPSILON) * 0.5 * 1.01;
         self.offset_at_build = domain.offset();
         self.range_at_build = cell;
         self.moved = 0.0;

@@ -13,7 +13,7 @@ use crate::effects::{CohesionLaw, NormalLaw, PairGeom, Resolved, TangentialLaw, 
 use crate::neighbours::{VerletList, NO_PAIR, SWAPPED};
 use crate::par::{light_parts, Team};
 use crate::permutation::Permutation;
-use crate::state::{make_room, Particles, Vec3};
+use crate::state::{fit_room, make_room, Particles, Vec3};
 use rayon::prelude::*;
 
 /// A contact began or ended between two particles.
@@ -949,6 +949,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
             .acting
             .take()
             .filter(|_| out.force.len() == n && out.torque.len() == n);
+        fit_room(&mut self.now, pairs);
         self.now.resize(pairs, false);
         let hist = std::mem::take(&mut self.hist);
         let mut next = std::mem::take(&mut self.hist_next);
@@ -1203,7 +1204,7 @@ fn carry_over<T: TangentialLaw>(
     now.clear();
     // A flag per pair (the buffer swapped with the current flags').
     let pairs = row.last().map_or(0, |&r| r as usize);
-    make_room(now, pairs);
+    fit_room(now, pairs);
     // The old history's chunk starts, to find a rank's chunk.
     let mut base = [0usize; 2];
     let mut at = |r: usize| -> &T::History {
