@@ -89,28 +89,39 @@ impl Permutation {
         &self.new_of
     }
 
+    /// Walks every cycle: place s's entry set aside (`Move::Hold`), each place filled from its
+    /// source (`Move::Shift`) until the source is s again, whose entry goes to the last place
+    /// (`Move::Put`). The one walk of [`Self::apply`] and [`Self::apply_blocks`].
+    fn each_move(&self, mut step: impl FnMut(Move)) {
+        for &s in &self.starts {
+            let s = s as usize;
+            step(Move::Hold(s));
+            let mut to = s;
+            loop {
+                let from = self.order[to] as usize;
+                if from == s {
+                    step(Move::Put(to));
+                    break;
+                }
+                step(Move::Shift { from, to });
+                to = from;
+            }
+        }
+    }
+
     /// Reorders one column in place: afterwards `v[k]` holds what `v[order[k]]` held.
     ///
     /// # Panics
     /// When `v` is not one entry per place.
     pub fn apply<T: Copy>(&self, v: &mut [T]) {
         assert_eq!(v.len(), self.len(), "a column of another size");
-        for &s in &self.starts {
-            // Place s is filled from order[s], that place from its source, ... until the
-            // source is s again, whose entry was set aside.
-            let s = s as usize;
-            let held = v[s];
-            let mut to = s;
-            loop {
-                let from = self.order[to] as usize;
-                if from == s {
-                    v[to] = held;
-                    break;
-                }
-                v[to] = v[from];
-                to = from;
-            }
-        }
+        let Some(&first) = v.first() else { return };
+        let mut held = first;
+        self.each_move(|m| match m {
+            Move::Hold(s) => held = v[s],
+            Move::Shift { from, to } => v[to] = v[from],
+            Move::Put(to) => v[to] = held,
+        });
     }
 
     /// [`Self::apply`] for a column kept only sometimes: one of another size (empty, or sized
@@ -128,22 +139,26 @@ impl Permutation {
     /// When `v` is not `width` entries per place.
     pub fn apply_blocks<T: Copy>(&self, v: &mut [T], width: usize, held: &mut Vec<T>) {
         assert_eq!(v.len(), self.len() * width, "a column of another size");
-        for &s in &self.starts {
-            let s = s as usize;
-            held.clear();
-            held.extend_from_slice(&v[s * width..(s + 1) * width]);
-            let mut to = s;
-            loop {
-                let from = self.order[to] as usize;
-                if from == s {
-                    v[to * width..(to + 1) * width].copy_from_slice(held);
-                    break;
-                }
-                v.copy_within(from * width..(from + 1) * width, to * width);
-                to = from;
+        let block = |k: usize| k * width..(k + 1) * width;
+        self.each_move(|m| match m {
+            Move::Hold(s) => {
+                held.clear();
+                held.extend_from_slice(&v[block(s)]);
             }
-        }
+            Move::Shift { from, to } => v.copy_within(block(from), to * width),
+            Move::Put(to) => v[block(to)].copy_from_slice(held),
+        });
     }
+}
+
+/// One step of a cycle walk ([`Permutation::each_move`]).
+enum Move {
+    /// Set place s's entry aside.
+    Hold(usize),
+    /// Fill place `to` from place `from`.
+    Shift { from: usize, to: usize },
+    /// Give the entry set aside to place `to`.
+    Put(usize),
 }
 
 #[cfg(test)]

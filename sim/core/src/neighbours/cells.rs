@@ -3,6 +3,7 @@
 //! searched at the x shifted by the image offset (four cells wide, since the offset is not a
 //! whole number of cells; ch4 §6 "the skin must cover Lees-Edwards image shifts").
 
+use super::buckets::sort_into_buckets;
 use crate::domain::PeriodicBox;
 use crate::state::Vec3;
 
@@ -60,27 +61,7 @@ impl CellGrid {
             }
             ((c[2] * nc[1] + c[1]) * nc[0] + c[0]) as u32
         }));
-        // Counting sort: start[c + 1] first counts cell c, then is the end of cell c; the
-        // members are placed from the back so that each cell keeps index order.
-        let start = &mut self.start;
-        start.clear();
-        start.resize(ncell + 1, 0);
-        for &c in &self.cell_of {
-            start[c as usize + 1] += 1;
-        }
-        for c in 0..ncell {
-            start[c + 1] += start[c];
-        }
-        self.members.clear();
-        self.members.resize(pos.len(), 0);
-        for (i, &c) in self.cell_of.iter().enumerate().rev() {
-            let end = &mut start[c as usize + 1];
-            *end -= 1;
-            self.members[*end as usize] = i as u32;
-        }
-        // start[c + 1] now holds the start of cell c; shift back by one.
-        start.copy_within(1..=ncell, 0);
-        start[ncell] = pos.len() as u32;
+        sort_into_buckets(&self.cell_of, ncell, &mut self.start, &mut self.members);
         self.nc = nc;
         self.shift = domain.offset() / l.x * nc[0] as f64;
         self.sheared = domain.is_sheared();

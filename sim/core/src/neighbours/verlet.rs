@@ -1,6 +1,7 @@
 //! Verlet half list (i < j) in CSR form, with the transposed index the deterministic force
 //! gather needs and the old-to-new pair map that carries contact history across rebuilds.
 
+use super::buckets::sort_into_buckets;
 use super::cells::CellGrid;
 use crate::domain::PeriodicBox;
 use crate::par::{light_parts, pieces, Team};
@@ -324,24 +325,7 @@ impl VerletList {
         if self.rev_start.len() == n + 1 {
             return;
         }
-        let start = &mut self.rev_start;
-        start.clear();
-        start.resize(n + 1, 0);
-        for &j in &self.pj {
-            start[j as usize + 1] += 1;
-        }
-        for k in 0..n {
-            start[k + 1] += start[k];
-        }
-        self.rev.clear();
-        self.rev.resize(self.pj.len(), 0);
-        for (p, &j) in self.pj.iter().enumerate().rev() {
-            let end = &mut start[j as usize + 1];
-            *end -= 1;
-            self.rev[*end as usize] = p as u32;
-        }
-        start.copy_within(1..=n, 0);
-        start[n] = self.pj.len() as u32;
+        sort_into_buckets(&self.pj, n, &mut self.rev_start, &mut self.rev);
     }
 
     /// Rebuilds the list. Before the list is complete, `carry(map, row)` is given, for each
