@@ -27,8 +27,14 @@ pub struct Particles {
     pub mass: Vec<f64>,
     /// 1/m [1/kg], cached for the kicks.
     pub inv_mass: Vec<f64>,
-    /// 1/I with I = (2/5) m R² [1/(kg m²)], cached for the kicks.
-    pub inv_inertia: Vec<f64>,
+}
+
+/// 1/I of a solid sphere of mass `m` and radius `r`, I = (2/5) m R² [1/(kg m²)]. Computed
+/// where it is used rather than kept: the kicks of ω are a few per cent of a frictional step,
+/// the column 8 of the 300 bytes a particle may take.
+#[inline(always)]
+pub fn inverse_inertia(m: f64, r: f64) -> f64 {
+    1.0 / (0.4 * m * r * r)
 }
 
 /// Granular temperature of equal-mass particles, Σ|v − ū|²/(3N) [m²/s²] (ch3 §4 item 1): what a
@@ -67,10 +73,7 @@ impl Particles {
             + self.species.capacity() * size_of::<u32>()
             + (self.pos.capacity() + self.vel.capacity() + self.omega.capacity())
                 * size_of::<Vec3>()
-            + (self.radius.capacity()
-                + self.mass.capacity()
-                + self.inv_mass.capacity()
-                + self.inv_inertia.capacity())
+            + (self.radius.capacity() + self.mass.capacity() + self.inv_mass.capacity())
                 * size_of::<f64>()
     }
 
@@ -85,7 +88,6 @@ impl Particles {
             radius: Vec::with_capacity(n),
             mass: Vec::with_capacity(n),
             inv_mass: Vec::with_capacity(n),
-            inv_inertia: Vec::with_capacity(n),
         }
     }
 
@@ -99,7 +101,6 @@ impl Particles {
         self.radius.push(radius);
         self.mass.push(mass);
         self.inv_mass.push(1.0 / mass);
-        self.inv_inertia.push(1.0 / (0.4 * mass * radius * radius));
     }
 
     /// Number of particles.
@@ -138,8 +139,8 @@ impl Particles {
     pub fn kinetic_rotational(&self) -> f64 {
         self.omega
             .iter()
-            .zip(&self.inv_inertia)
-            .map(|(w, ii)| 0.5 * w.norm_squared() / ii)
+            .zip(self.mass.iter().zip(&self.radius))
+            .map(|(w, (&m, &r))| 0.5 * w.norm_squared() / inverse_inertia(m, r))
             .sum()
     }
 
@@ -159,7 +160,6 @@ impl Particles {
         perm.apply(&mut self.radius);
         perm.apply(&mut self.mass);
         perm.apply(&mut self.inv_mass);
-        perm.apply(&mut self.inv_inertia);
     }
 }
 
@@ -214,7 +214,7 @@ mod tests {
         let mut p = Particles::default();
         p.push(7, 0, Vec3::zeros(), 0.5, 2.0);
         // I = m D²/10 = 2 * 1 / 10
-        assert!((1.0 / p.inv_inertia[0] - 0.2).abs() < 1e-15);
+        assert!((1.0 / inverse_inertia(p.mass[0], p.radius[0]) - 0.2).abs() < 1e-15);
     }
 
     #[test]

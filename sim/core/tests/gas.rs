@@ -89,7 +89,8 @@ fn angular_momentum(p: &Particles) -> Vec3 {
     let mtot: f64 = p.mass.iter().sum();
     let com = (0..p.len()).fold(Vec3::zeros(), |a, k| a + p.pos[k] * p.mass[k]) / mtot;
     (0..p.len()).fold(Vec3::zeros(), |a, k| {
-        a + (p.pos[k] - com).cross(&(p.vel[k] * p.mass[k])) + p.omega[k] / p.inv_inertia[k]
+        a + (p.pos[k] - com).cross(&(p.vel[k] * p.mass[k]))
+            + p.omega[k] / grains_core::state::inverse_inertia(p.mass[k], p.radius[k])
     })
 }
 

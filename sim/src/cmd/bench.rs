@@ -342,7 +342,7 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
             let (kb, lb) = (kernel.heap_bytes(), kernel.list().heap_bytes());
             let per = |bytes: usize| bytes as f64 / n as f64;
             println!(
-                "grains memory: {:.0} bytes per particle (particles {:.0}, forces {:.0}, neighbour list {:.0}, contact history and pair scratch {:.0}; {:.2} listed pairs and {:.2} contacts per particle)",
+                "grains memory: {:.1} bytes per particle (particles {:.0}, forces {:.0}, neighbour list {:.0}, contact history and pair scratch {:.0}; {:.2} listed pairs and {:.2} contacts per particle)",
                 per(pb + sb),
                 per(pb),
                 per(sb - kb),

@@ -19,8 +19,25 @@ pub(crate) struct CellGrid {
     /// start[c]..start[c+1] indexes `members` for cell c.
     start: Vec<u32>,
     members: Vec<u32>,
-    /// Cell of each particle.
-    cell_of: Vec<u32>,
+    /// Cells per metre along each axis, n_k / L_k [1/m]: a particle's cell is computed from
+    /// its position ([`cell_at`]) rather than kept.
+    scale: [f64; 3],
+}
+
+/// The cell of a particle at `x` in a grid of `nc` cells, `scale` cells per metre (cells
+/// numbered x fastest). A product, not a division: the binning asks it twice per particle and
+/// the search once, and three divisions each were a tenth of a dilute gas's rebuild.
+#[inline]
+fn cell_at(nc: [usize; 3], scale: [f64; 3], x: &Vec3) -> usize {
+    let c = coords_at(nc, scale, x);
+    (c[2] * nc[1] + c[1]) * nc[0] + c[0]
+}
+
+/// The cell coordinates (x, y, z) of [`cell_at`]: the search starts from them, without
+/// taking a cell number apart by integer division.
+#[inline]
+fn coords_at(nc: [usize; 3], scale: [f64; 3], x: &Vec3) -> [usize; 3] {
+    [0, 1, 2].map(|k| ((x[k] * scale[k]) as usize).min(nc[k] - 1))
 }
 
 /// Most cells a sheared stencil visits when the box is at least three cells high: three
@@ -53,24 +70,18 @@ impl CellGrid {
             }
         }
         let ncell = nc[0] * nc[1] * nc[2];
-        self.cell_of.clear();
-        self.cell_of.extend(pos.iter().map(|x| {
-            let mut c = [0usize; 3];
-            for k in 0..3 {
-                c[k] = ((x[k] / l[k] * nc[k] as f64) as usize).min(nc[k] - 1);
-            }
-            ((c[2] * nc[1] + c[1]) * nc[0] + c[0]) as u32
-        }));
-        sort_into_buckets(&self.cell_of, ncell, &mut self.start, &mut self.members);
         self.nc = nc;
+        self.scale = [0, 1, 2].map(|k| nc[k] as f64 / l[k]);
+        let scale = self.scale;
+        let key = |i: usize| cell_at(nc, scale, &pos[i]) as u32;
+        sort_into_buckets(pos.len(), key, ncell, &mut self.start, &mut self.members);
         self.shift = domain.offset() / l.x * nc[0] as f64;
         self.sheared = domain.is_sheared();
     }
 
     /// Heap memory of the grid [bytes].
     pub fn heap_bytes(&self) -> usize {
-        (self.start.capacity() + self.members.capacity() + self.cell_of.capacity())
-            * std::mem::size_of::<u32>()
+        (self.start.capacity() + self.members.capacity()) * std::mem::size_of::<u32>()
     }
 
     /// The particles cell by cell (cells numbered x fastest), each cell's in index order.
@@ -78,19 +89,19 @@ impl CellGrid {
         &self.members
     }
 
-    /// Calls `f(j)` for every particle in the cells around particle `i`'s cell, each cell once.
-    pub fn for_each_near(&self, i: usize, f: impl FnMut(u32)) {
+    /// Calls `f(j)` for every particle in the cells around the cell of `x` (a binned
+    /// particle's position, which gives its own cell), each cell once.
+    pub fn for_each_near(&self, x: &Vec3, f: impl FnMut(u32)) {
+        let c = coords_at(self.nc, self.scale, x);
         if self.sheared {
-            self.for_each_near_sheared(i, f)
+            self.for_each_near_sheared(c, f)
         } else {
-            self.for_each_near_periodic(i, f)
+            self.for_each_near_periodic(c, f)
         }
     }
 
-    fn for_each_near_sheared(&self, i: usize, mut f: impl FnMut(u32)) {
-        let c = self.cell_of[i] as usize;
+    fn for_each_near_sheared(&self, [cx, cy, cz]: [usize; 3], mut f: impl FnMut(u32)) {
         let [nx, ny, nz] = self.nc;
-        let (cx, cy, cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
         // The planes (each once: a box one or two cells deep has fewer than three).
         let mut zs = [0usize; 3];
         let mut planes = 0;
@@ -161,11 +172,7 @@ impl CellGrid {
         }
     }
 
-    fn for_each_near_periodic(&self, i: usize, mut f: impl FnMut(u32)) {
-        let c = self.cell_of[i] as usize;
-        let cx = c % self.nc[0];
-        let cy = (c / self.nc[0]) % self.nc[1];
-        let cz = c / (self.nc[0] * self.nc[1]);
+    fn for_each_near_periodic(&self, [cx, cy, cz]: [usize; 3], mut f: impl FnMut(u32)) {
         let offs = |n: usize| -> &'static [isize] {
             match n {
                 1 => &[0],

@@ -7,6 +7,7 @@
 //! are handled by sizing cells for the largest pair. The particles can be put in cell order so
 //! that neighbours are near in memory ([`VerletList::cell_order`]).
 
+mod at_build;
 mod buckets;
 mod cells;
 mod pairs;

@@ -36,7 +36,7 @@ where
         .map(|idx| {
             let mut acc = init();
             for &i in idx {
-                grid.for_each_near(i, |j| {
+                grid.for_each_near(&pos[i], |j| {
                     let j = j as usize;
                     if j > i {
                         let d = domain.min_image(wrapped[i] - wrapped[j]);

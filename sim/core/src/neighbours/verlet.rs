@@ -1,6 +1,7 @@
 //! Verlet half list (i < j) in CSR form, with the transposed index the deterministic force
 //! gather needs and the old-to-new pair map that carries contact history across rebuilds.
 
+use super::at_build::AtBuild;
 use super::buckets::sort_into_buckets;
 use super::cells::CellGrid;
 use crate::domain::PeriodicBox;
@@ -35,11 +36,10 @@ pub struct VerletList {
     pub rev: Vec<u32>,
     /// Starts of the transposed rows (empty until [`Self::build_transposed`]).
     pub rev_start: Vec<u32>,
-    /// Positions at the build, rounded to f32 (the skin test needs them to a small fraction of
-    /// the skin only; half the bytes of the scan and of the memory).
-    pos_at_build: Vec<[f32; 3]>,
-    /// What the rounding can hide of a displacement [m]: |x − f32(x)| ≤ √3 2⁻²⁴ max|x_a|, twice
-    /// for the strain term of a sheared scan (γ̇ Δt < 1 whenever it runs).
+    /// Positions at the build, rounded (the skin test needs them to a small fraction of the
+    /// skin only: a quarter or half the bytes of the scan and of the memory).
+    pos_at_build: AtBuild,
+    /// What the rounding can hide of a displacement [m] ([`AtBuild::record`]).
     rounding_at_build: f64,
     /// Lees-Edwards image offset at the build [m] (0 without shear).
     offset_at_build: f64,
@@ -78,8 +78,9 @@ impl VerletList {
 
     /// Tells the list that every particle moved by at most `max_step` [m] since the last
     /// [`Self::needs_rebuild`] (the drift's max |v| Δt). Until the bound summed over the
-    /// drifts reaches skin/2 the unsheared test needs no scan, and it scans at the first step
-    /// the bound exceeds skin/2, so it rebuilds at exactly the step the scan alone would.
+    /// drifts reaches skin/2 (less twice the rounding of the kept positions) the unsheared
+    /// test needs no scan, and it scans from the first step the bound exceeds that, so it
+    /// rebuilds at exactly the step the scan alone would.
     pub fn drifted(&mut self, max_step: f64) {
         self.pending = Some(self.pending.unwrap_or(0.0) + max_step);
     }
@@ -120,7 +121,7 @@ impl VerletList {
                 .map(|(js, counts)| (js.capacity() + counts.capacity()) * size_of::<u32>())
                 .sum::<usize>()
             + self.grid.heap_bytes()
-            + self.pos_at_build.capacity() * size_of::<[f32; 3]>()
+            + self.pos_at_build.heap_bytes()
     }
 
     /// True when some pair may have closed by the skin since the last build (or never built):
@@ -173,7 +174,9 @@ impl VerletList {
                 }
                 None => self.moved = f64::INFINITY,
             }
-            if self.moved <= half {
+            // The scan sees a displacement up to half the rounding longer than it is and
+            // rebuilds past half − rounding: below half − 2 rounding it could not.
+            if self.moved <= half - 2.0 * self.rounding_at_build {
                 return false;
             }
         }
@@ -184,22 +187,8 @@ impl VerletList {
             return true;
         }
         let lim = seen_half * seen_half;
-        let mid = 0.5 * domain.lengths().y;
         self.scans += 1;
-        let n = pos.len();
-        let mut d2 = 0.0f64;
-        team.scatter(
-            pieces((pos, &self.pos_at_build[..]), n, light_parts(team, n)),
-            |(xs, x0s)| {
-                xs.iter().zip(x0s).fold(0.0f64, |m, (x, x0)| {
-                    let x0 = Vec3::new(f64::from(x0[0]), f64::from(x0[1]), f64::from(x0[2]));
-                    let mut d = domain.min_image(x - x0);
-                    d.x -= strain * (x0.y - mid);
-                    m.max(d.norm_squared())
-                })
-            },
-            |m| d2 = d2.max(m),
-        );
+        let d2 = self.pos_at_build.max_moved2(team, pos, domain, strain);
         // The scan's maximum and the rounding are the bound from here on.
         self.moved = d2.sqrt() + self.rounding_at_build;
         d2 > lim
@@ -284,7 +273,7 @@ impl VerletList {
         self.rev.clear();
         self.rev_start.clear();
         if self.pos_at_build.len() == n {
-            perm.apply(&mut self.pos_at_build);
+            self.pos_at_build.permute(perm);
         }
     }
 
@@ -325,7 +314,8 @@ impl VerletList {
         if self.rev_start.len() == n + 1 {
             return;
         }
-        sort_into_buckets(&self.pj, n, &mut self.rev_start, &mut self.rev);
+        let pj = &self.pj;
+        sort_into_buckets(pj.len(), |q| pj[q], n, &mut self.rev_start, &mut self.rev);
     }
 
     /// Rebuilds the list. Before the list is complete, `carry(map, row)` is given, for each
@@ -368,7 +358,7 @@ impl VerletList {
                 }
                 for i in is {
                     let s0 = js.len();
-                    grid.for_each_near(i, |j| {
+                    grid.for_each_near(&pos[i], |j| {
                         let j = j as usize;
                         if j > i {
                             let d = domain.min_image(pos[i] - pos[j]);
@@ -437,13 +427,7 @@ impl VerletList {
         self.fill_first();
         self.rev.clear();
         self.rev_start.clear();
-        self.pos_at_build.clear();
-        let mut far = 0.0f64;
-        self.pos_at_build.extend(pos.iter().map(|x| {
-            far = far.max(x.amax());
-            [x.x as f32, x.y as f32, x.z as f32]
-        }));
-        self.rounding_at_build = 2.0 * 3f64.sqrt() * far * f64::from(f32::EPSILON) * 0.5 * 1.01;
+        self.rounding_at_build = self.pos_at_build.record(pos, domain, 0.5 * self.skin);
         self.offset_at_build = domain.offset();
         self.range_at_build = cell;
         self.moved = 0.0;

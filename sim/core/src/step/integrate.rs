@@ -2,14 +2,74 @@
 
 use super::forces::{ascending_union, Forces};
 use crate::domain::PeriodicBox;
-use crate::par::{light_parts, pieces, Team};
-use crate::state::{Particles, Vec3};
+use crate::par::{light_parts, pieces, Cut, Team};
+use crate::state::{inverse_inertia, Particles, Vec3};
+
+/// What a kick multiplies a force by (besides the time): 1/m for v, 1/I for ω.
+trait Inverse: Cut + Copy + Send {
+    /// The factor of particle `k` (of the piece).
+    fn at(&self, k: usize) -> f64;
+    /// The factors of the piece in particle order.
+    fn each(self) -> impl Iterator<Item = f64>;
+}
+
+/// 1/m, kept per particle.
+impl Inverse for &[f64] {
+    #[inline(always)]
+    fn at(&self, k: usize) -> f64 {
+        self[k]
+    }
+    fn each(self) -> impl Iterator<Item = f64> {
+        self.iter().copied()
+    }
+}
+
+/// 1/I of solid spheres, from their masses and radii.
+#[derive(Clone, Copy)]
+struct Inertia<'a> {
+    mass: &'a [f64],
+    radius: &'a [f64],
+}
+
+impl Cut for Inertia<'_> {
+    fn cut(self, at: usize) -> (Self, Self) {
+        let ((m0, m1), (r0, r1)) = (self.mass.cut(at), self.radius.cut(at));
+        (
+            Self {
+                mass: m0,
+                radius: r0,
+            },
+            Self {
+                mass: m1,
+                radius: r1,
+            },
+        )
+    }
+}
+
+impl Inverse for Inertia<'_> {
+    #[inline(always)]
+    fn at(&self, k: usize) -> f64 {
+        inverse_inertia(self.mass[k], self.radius[k])
+    }
+    fn each(self) -> impl Iterator<Item = f64> {
+        // A division per particle was 2 % of a dense frictional step; spheres alike in mass
+        // and radius (a monodisperse scene, a species' run in cell order) share one.
+        let mut last = (f64::NAN, f64::NAN, f64::NAN);
+        self.mass.iter().zip(self.radius).map(move |(&m, &r)| {
+            if m != last.0 || r != last.1 {
+                last = (m, r, inverse_inertia(m, r));
+            }
+            last.2
+        })
+    }
+}
 
 /// v += F/m Δt/2 and, when the laws exert torques, ω += τ/I Δt/2 (without torques ω is
 /// constant, so skipping it is exact).
 pub(super) fn half_kick(team: &Team, p: &mut Particles, f: &Forces, dt: f64, torques: bool) {
     let h = 0.5 * dt;
-    kick(team, &mut p.vel, &f.force, &p.inv_mass, h, f.acting());
+    kick(team, &mut p.vel, &f.force, &p.inv_mass[..], h, f.acting());
     if torques {
         kick_omega(team, p, f, h);
     }
@@ -17,11 +77,18 @@ pub(super) fn half_kick(team: &Team, p: &mut Particles, f: &Forces, dt: f64, tor
 
 /// v += a/m h with `a` a force (or ω += τ/I h), piece by piece across the team, or only on
 /// the `acting` particles when the forces are zero elsewhere (v + 0 is v).
-fn kick(team: &Team, v: &mut [Vec3], f: &[Vec3], inv_m: &[f64], h: f64, acting: Option<&[u32]>) {
+fn kick(
+    team: &Team,
+    v: &mut [Vec3],
+    f: &[Vec3],
+    inv_m: impl Inverse,
+    h: f64,
+    acting: Option<&[u32]>,
+) {
     if let Some(list) = acting {
         for &k in list {
             let k = k as usize;
-            v[k] += f[k] * (inv_m[k] * h);
+            v[k] += f[k] * (inv_m.at(k) * h);
         }
         return;
     }
@@ -30,7 +97,7 @@ fn kick(team: &Team, v: &mut [Vec3], f: &[Vec3], inv_m: &[f64], h: f64, acting: 
     team.scatter(
         pieces((v, f, inv_m), n, parts),
         |(vs, fs, ims)| {
-            for ((v, f), im) in vs.iter_mut().zip(fs).zip(ims) {
+            for ((v, f), im) in vs.iter_mut().zip(fs).zip(ims.each()) {
                 *v += f * (im * h);
             }
         },
@@ -44,13 +111,13 @@ fn correct(
     team: &Team,
     v: &mut [Vec3],
     (f, f0): (&[Vec3], &[Vec3]),
-    inv_m: &[f64],
+    inv_m: impl Inverse,
     h: f64,
     acting: Option<impl Iterator<Item = usize>>,
 ) {
     if let Some(list) = acting {
         for k in list {
-            v[k] += (f[k] - f0[k]) * (inv_m[k] * h);
+            v[k] += (f[k] - f0[k]) * (inv_m.at(k) * h);
         }
         return;
     }
@@ -59,7 +126,7 @@ fn correct(
     team.scatter(
         pieces((v, f, f0, inv_m), n, parts),
         |(vs, fs, f0s, ims)| {
-            for (((v, f), f0), im) in vs.iter_mut().zip(fs).zip(f0s).zip(ims) {
+            for (((v, f), f0), im) in vs.iter_mut().zip(fs).zip(f0s).zip(ims.each()) {
                 *v += (f - f0) * (im * h);
             }
         },
@@ -69,7 +136,11 @@ fn correct(
 
 /// ω += τ/I h.
 pub(super) fn kick_omega(team: &Team, p: &mut Particles, f: &Forces, h: f64) {
-    kick(team, &mut p.omega, &f.torque, &p.inv_inertia, h, f.acting());
+    let inv_i = Inertia {
+        mass: &p.mass,
+        radius: &p.radius,
+    };
+    kick(team, &mut p.omega, &f.torque, inv_i, h, f.acting());
 }
 
 /// The particles that the force sets `a` and `b` act on, ascending and each once, or `None`
@@ -171,14 +242,21 @@ fn kick_acting(team: &Team, p: &mut Particles, f: &Forces, dt: f64, owed: Owed) 
     let list = f.acting()?;
     match owed {
         Owed::Nothing => {}
-        Owed::Kick => kick(team, &mut p.vel, &f.force, &p.inv_mass, h, Some(list)),
+        Owed::Kick => kick(team, &mut p.vel, &f.force, &p.inv_mass[..], h, Some(list)),
         // Returns before anything is kicked when the old forces are not listed.
         Owed::Correction(f0) => {
             let pair = (&f.force[..], &f0.force[..]);
-            correct(team, &mut p.vel, pair, &p.inv_mass, h, Some(union(f, f0)?));
+            correct(
+                team,
+                &mut p.vel,
+                pair,
+                &p.inv_mass[..],
+                h,
+                Some(union(f, f0)?),
+            );
         }
     }
-    kick(team, &mut p.vel, &f.force, &p.inv_mass, h, Some(list));
+    kick(team, &mut p.vel, &f.force, &p.inv_mass[..], h, Some(list));
     Some(())
 }
 
@@ -297,7 +375,7 @@ pub(super) fn correct_v(team: &Team, p: &mut Particles, new: &Forces, old: &Forc
         team,
         &mut p.vel,
         pair,
-        &p.inv_mass,
+        &p.inv_mass[..],
         0.5 * dt,
         union(new, old),
     );
@@ -310,7 +388,10 @@ pub(super) fn correct_omega(team: &Team, p: &mut Particles, new: &Forces, old: &
         team,
         &mut p.omega,
         pair,
-        &p.inv_inertia,
+        Inertia {
+            mass: &p.mass,
+            radius: &p.radius,
+        },
         0.5 * dt,
         union(new, old),
     );

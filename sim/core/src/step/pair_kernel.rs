@@ -447,10 +447,12 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
 
     /// After [`carry_over`]: the carried state is the current one, and every chunk's history
     /// buffers have room for its contacts and an eighth more, so that contacts beginning until
-    /// the next rebuild rarely reallocate: a buffer with less room is grown to a quarter more
-    /// ([`make_room`]), one with more than twice that is shrunk to it, and one in between is
-    /// left as it is (a settled run's contact count wanders within it, and allocates
-    /// nothing).
+    /// the next rebuild rarely reallocate: a buffer with less room is grown to that and an
+    /// eighth ([`make_room`]), one with more than a quarter beyond it is shrunk to it, and one
+    /// in between is left as it is (a settled run's contact count wanders within it, and
+    /// allocates nothing). A melting lattice start or a shear start's transient touches more
+    /// pairs than the flow that follows; a rule of twice the room kept up to 2.5 times the
+    /// contacts' 24 bytes each (in dense shear 53 of the 324 bytes a particle).
     fn take_carried(&mut self) {
         std::mem::swap(&mut self.touching, &mut self.now);
         std::mem::swap(&mut self.hist, &mut self.hist_next);
@@ -459,8 +461,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         for (kept, next) in self.hist.iter_mut().zip(&mut self.hist_next) {
             let room = kept.len() + kept.len() / 8 + 16;
             for v in [kept, next] {
-                if v.capacity() > 2 * (room + room / 8) {
-                    v.shrink_to(room + room / 8);
+                if v.capacity() > room + room / 4 {
+                    v.shrink_to(room);
                 }
                 make_room(v, room);
             }
@@ -743,7 +745,11 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             0
         };
         let mut spill = std::mem::take(&mut s.spills[0]);
+        // Room for the last evaluation's spills and an eighth more (56 bytes each; a push's
+        // doubling held twice the room, 8 of the 324 bytes a particle of dense shear).
+        let last = spill.len();
         spill.clear();
+        make_room(&mut spill, last + last / 8 + 16);
         let (kept, mut next) = (&s.hist[0], std::mem::take(&mut s.next[0]));
         next.clear();
         // Room for the contacts of the last evaluation and an eighth more, grown by an eighth
@@ -838,6 +844,9 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                         s.torque[j - lo] += r.torque.on(p.radius[j]);
                     }
                 } else {
+                    if spill.len() == spill.capacity() {
+                        spill.reserve_exact(spill.len() / 8 + 16);
+                    }
                     spill.push(Spill {
                         j: j as u32,
                         f,
