@@ -120,7 +120,7 @@ const SHEAR: &str = "seed = 5\n[domain]\nsolid_fraction = 0.5\n[particles]\ncoun
     [effects.cohesion]\nmodel = \"vdw_well\"\nha0 = 0.5\nd0_ratio = 1e4\n\
     [effects.friction]\nmodel = \"tangential_spring\"\nmu = 0.5\n\
     [shear]\nrate = 1.0\n[output]\nstress = false\n\
-    [time]\ndt = 1e-4\nsteps = 1\nskin = 0.2\nsort_every = 50\n";
+    [time]\ndt = 1e-4\nsteps = 1\nskin = 0.2\nsort_every = 250\n";
 
 const HCGSF: &str = "kind = \"gas-solid\"\nseed = 1\n[domain]\nsolid_fraction = 0.2\n\
     [particles]\ncount = 660\ndiameter = 1.0\ndensity = 1.0\n\

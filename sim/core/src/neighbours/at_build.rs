@@ -8,7 +8,6 @@
 
 use crate::domain::PeriodicBox;
 use crate::par::{light_parts, pieces, Team};
-use crate::permutation::Permutation;
 use crate::state::Vec3;
 
 /// Steps of a 16-bit fraction of a box length.
@@ -86,14 +85,6 @@ impl AtBuild {
             *self = Self::Float(x);
             // |x − f32(x)| ≤ 2⁻²⁴ |x| per coordinate.
             2.0 * 3f64.sqrt() * far * f64::from(f32::EPSILON) * 0.5 * 1.01
-        }
-    }
-
-    /// Moves the kept positions with their particles.
-    pub fn permute(&mut self, perm: &Permutation) {
-        match self {
-            Self::Fixed { x, .. } => perm.apply(x),
-            Self::Float(x) => perm.apply(x),
         }
     }
 

@@ -14,4 +14,4 @@ mod pairs;
 mod verlet;
 
 pub use pairs::fold_pairs_within;
-pub use verlet::{VerletList, NO_PAIR, SWAPPED};
+pub use verlet::{Carried, VerletList, SWAPPED};

@@ -1,18 +1,16 @@
 //! Verlet half list (i < j) in CSR form, with the transposed index the deterministic force
-//! gather needs and the old-to-new pair map that carries contact history across rebuilds.
+//! gather needs, and the kept old pairs (the contacts) found in the new list, which carry
+//! contact history across rebuilds and reorders.
 
 use super::at_build::AtBuild;
 use super::buckets::sort_into_buckets;
 use super::cells::CellGrid;
 use crate::domain::PeriodicBox;
-use crate::par::{light_parts, pieces, Team};
+use crate::par::{light_parts, pieces, Team, MAX_PARTS};
 use crate::permutation::Permutation;
 use crate::state::{fit_room, make_room, Vec3};
 
-/// Marker for "no old pair" in the rebuild map.
-pub const NO_PAIR: u32 = u32::MAX;
-
-/// Bit of an entry of the reorder map set when the pair's particles swapped order.
+/// Bit of a carried rank set when the pair's particles swapped order ([`VerletList::build_renamed`]).
 pub const SWAPPED: u32 = 1 << 31;
 
 /// Verlet half list with skin.
@@ -45,12 +43,9 @@ pub struct VerletList {
     offset_at_build: f64,
     /// The cells of the last build (or cell order), buffers kept.
     grid: CellGrid,
-    /// Per piece of a build, the rows found (the j of each pair, then the count of each row);
-    /// the first piece's are a reorder's scratch too.
+    /// Per piece of a build but the first, the rows found (the j of each pair, then the end
+    /// of each row in the piece's pairs); the first piece's go straight into the list.
     found: Vec<(Vec<u32>, Vec<u32>)>,
-    /// Whether the list has been reordered: then the first piece's buffer keeps room for the
-    /// whole list (a reorder's new rows) through the builds in between.
-    reordered: bool,
     /// Largest listed centre distance at the build, 2 r_max + reach + skin [m].
     range_at_build: f64,
     /// Number of builds so far.
@@ -194,93 +189,13 @@ impl VerletList {
         d2 > lim
     }
 
-    /// Follows a reorder of the particles `perm`: the same pairs, renamed, in list order
-    /// again (a pair whose particles swapped order is listed the other way round), and the
-    /// positions of the last build moved with their particles, so that the skin test goes on
-    /// as if nothing had happened. Before the list is complete, `carry(map, row, scratch)` is
-    /// given, for each pair in the new order, its index in the old list, with [`SWAPPED`] set
-    /// when its particles swapped, the new row starts, and a free buffer. O(pairs), no search,
-    /// and no allocation once the build's buffers have their size: the new rows are made in
-    /// them, and the map in that of the first particles (the old pairs are walked by row).
-    pub fn permute(
-        &mut self,
-        perm: &Permutation,
-        carry: impl FnOnce(&[u32], &[u32], &mut Vec<u32>),
-    ) {
-        let new_of = perm.new_of();
-        let n = new_of.len();
-        let pairs = self.len();
-        let rows = if self.row.len() == n + 1 { n } else { 0 };
-        if self.found.is_empty() {
-            self.found.push(Default::default());
-        }
-        self.reordered = true;
-        let (spare, row) = {
-            let f = &mut self.found[0];
-            (&mut f.0, &mut f.1)
-        };
-        // Rows by counting sort: the count of each row, then its end, then (placing the
-        // pairs from the back) its start.
-        row.clear();
-        row.resize(n + 1, 0);
-        for i in 0..rows {
-            for &j in &self.pj[self.row[i] as usize..self.row[i + 1] as usize] {
-                let (a, b) = (new_of[i], new_of[j as usize]);
-                row[a.min(b) as usize + 1] += 1;
-            }
-        }
-        for k in 0..n {
-            row[k + 1] += row[k];
-        }
-        spare.clear();
-        fit_room(spare, pairs);
-        spare.resize(pairs, 0);
-        let map = &mut self.pi;
-        map.clear();
-        fit_room(map, pairs);
-        map.resize(pairs, 0);
-        for i in (0..rows).rev() {
-            for q in (self.row[i] as usize..self.row[i + 1] as usize).rev() {
-                let (a, b) = (new_of[i], new_of[self.pj[q] as usize]);
-                let end = &mut row[a.min(b) as usize + 1];
-                *end -= 1;
-                spare[*end as usize] = a.max(b);
-                map[*end as usize] = q as u32 | if a > b { SWAPPED } else { 0 };
-            }
-        }
-        row.copy_within(1..=n, 0);
-        row[n] = pairs as u32;
-        // Each row ascending in its second particle (rows are short: insertion sort, carrying
-        // the map along).
-        for i in 0..n {
-            let (s, e) = (row[i] as usize, row[i + 1] as usize);
-            for k in s + 1..e {
-                let (j, m) = (spare[k], map[k]);
-                let mut t = k;
-                while t > s && spare[t - 1] > j {
-                    spare[t] = spare[t - 1];
-                    map[t] = map[t - 1];
-                    t -= 1;
-                }
-                spare[t] = j;
-                map[t] = m;
-            }
-        }
-        std::mem::swap(&mut self.pj, spare);
-        std::mem::swap(&mut self.row, row);
-        carry(&self.pi, &self.row, spare);
-        self.fill_first();
-        self.rev.clear();
-        self.rev_start.clear();
-        if self.pos_at_build.len() == n {
-            self.pos_at_build.permute(perm);
-        }
-    }
-
-    /// Fills the first particle of every pair from the row starts (its buffer held a map
-    /// until now).
+    /// Fills the first particle of every pair from the row starts (its buffer held the kept
+    /// old pairs until now), in a buffer fitted to the larger of the two needs: the extends'
+    /// doubling had left a dense shear's with 1.8 times the pairs (13 bytes a particle).
     fn fill_first(&mut self) {
+        let held = self.pi.len();
         self.pi.clear();
+        fit_room(&mut self.pi, self.pj.len().max(held));
         for (i, w) in self.row.windows(2).enumerate() {
             self.pi
                 .extend(std::iter::repeat_n(i as u32, (w[1] - w[0]) as usize));
@@ -318,44 +233,128 @@ impl VerletList {
         sort_into_buckets(pj.len(), |q| pj[q], n, &mut self.rev_start, &mut self.rev);
     }
 
-    /// Rebuilds the list. Before the list is complete, `carry(map, row)` is given, for each
-    /// new pair, the index of the same pair in the old list or [`NO_PAIR`], and the new row
-    /// starts.
+    /// Rebuilds the list. `kept(q)` marks the old pairs whose state the caller carries over
+    /// (its contacts); before the list is complete, `carry(carried, row)` is given, in list
+    /// order, for each new pair the rank of the same pair among the kept old ones (in old list
+    /// order), or none, and the new row starts.
     /// The rows are found piece by piece across `team` (each thread the particles it drifts),
-    /// into buffers kept from build to build.
+    /// the first piece's straight into the list and the others' into buffers kept from build to
+    /// build, then appended.
     pub fn build(
         &mut self,
         team: &Team,
         pos: &[Vec3],
         radius: &[f64],
         domain: &PeriodicBox,
-        carry: impl FnOnce(&[u32], &[u32]),
+        kept: impl Fn(usize) -> bool,
+        carry: impl FnOnce(Carried<'_>, &[u32]),
+    ) {
+        self.keep_old(pos.len(), kept, None);
+        self.finish(team, pos, radius, domain, carry);
+    }
+
+    /// [`Self::build`] after a reorder of the particles `perm` (`pos` and `radius` in the new
+    /// order, the list still of the old): the kept old pairs are found under their new names,
+    /// and a rank comes with [`SWAPPED`] set when the pair's particles swapped order. A fresh
+    /// build rather than the old pairs renamed and sorted: it needs no room for a second copy
+    /// of the list, and a reorder is rare beside the rebuilds.
+    #[allow(clippy::too_many_arguments)]
+    pub fn build_renamed(
+        &mut self,
+        team: &Team,
+        perm: &Permutation,
+        pos: &[Vec3],
+        radius: &[f64],
+        domain: &PeriodicBox,
+        kept: impl Fn(usize) -> bool,
+        carry: impl FnOnce(Carried<'_>, &[u32]),
+    ) {
+        self.keep_old(pos.len(), kept, Some(perm.new_of()));
+        self.finish(team, pos, radius, domain, carry);
+    }
+
+    /// Writes the kept old pairs of a list over the same `n` particles as (i, j, rank), in the
+    /// buffer of the first particles (which the build does not read, and refills from the
+    /// row starts at its end): under the names `new_of` when given, with [`SWAPPED`] on the
+    /// rank of a pair whose particles swapped, sorted by (i, j). Three words per contact, and
+    /// the buffer holds one per listed pair: a dense shear lists five pairs per contact.
+    fn keep_old(&mut self, n: usize, kept: impl Fn(usize) -> bool, new_of: Option<&[u32]>) {
+        let mut held = std::mem::take(&mut self.pi);
+        held.clear();
+        if self.row.len() == n + 1 {
+            let mut rank = 0u32;
+            for i in 0..n {
+                for q in self.row[i] as usize..self.row[i + 1] as usize {
+                    if !kept(q) {
+                        continue;
+                    }
+                    let j = self.pj[q];
+                    held.extend_from_slice(&match new_of {
+                        None => [i as u32, j, rank],
+                        Some(new_of) => {
+                            let (a, b) = (new_of[i], new_of[j as usize]);
+                            [a.min(b), a.max(b), rank | if a > b { SWAPPED } else { 0 }]
+                        }
+                    });
+                    rank += 1;
+                }
+            }
+        }
+        if new_of.is_some() {
+            held.as_chunks_mut::<3>()
+                .0
+                .sort_unstable_by_key(|c| (c[0], c[1]));
+        }
+        self.pi = held;
+    }
+
+    /// The build proper, once the kept old pairs are in the first particles' buffer.
+    fn finish(
+        &mut self,
+        team: &Team,
+        pos: &[Vec3],
+        radius: &[f64],
+        domain: &PeriodicBox,
+        carry: impl FnOnce(Carried<'_>, &[u32]),
     ) {
         let n = pos.len();
         let r_max = radius.iter().copied().fold(0.0, f64::max);
         let range = self.reach + self.skin;
         let cell = self.range(r_max);
         self.grid.rebin(pos, domain, cell);
-        // Rows of pieces of particles, each piece one flat buffer (no allocation per
-        // particle): the j > i in range, ascending, and the count of each row. A row does not
-        // depend on the piece it is found in.
-        let parts = light_parts(team, n);
+        let parts = light_parts(team, n).min(MAX_PARTS);
+        // Room for as many pairs as the old list had in each piece (the whole list in the
+        // first piece's, which the others are appended to).
+        let mut room = [0usize; MAX_PARTS];
+        if self.row.len() == n + 1 {
+            for (k, is) in pieces(0..n, n, parts).enumerate() {
+                room[k] = (self.row[is.end] - self.row[is.start]) as usize;
+            }
+            room[0] = self.row[n] as usize;
+        }
         self.found
-            .resize_with(parts.max(self.found.len()), Default::default);
-        let (grid, old_row) = (&self.grid, &self.row);
-        let whole = if self.reordered { self.pj.len() } else { 0 };
+            .resize_with((parts - 1).max(self.found.len()), Default::default);
+        self.pj.clear();
+        fit_room(&mut self.pj, room[0]);
+        self.row.clear();
+        make_room(&mut self.row, n + 1);
+        self.row.push(0);
+        // Rows of pieces of particles, each piece one flat buffer (no allocation per
+        // particle): the j > i in range, ascending, and the end of each row. A row does not
+        // depend on the piece it is found in.
+        let grid = &self.grid;
+        let first = std::iter::once((&mut self.pj, &mut self.row));
+        let rest = self.found.iter_mut().map(|(js, ends)| (js, ends));
         team.scatter(
-            pieces(0..n, n, parts).zip(self.found.iter_mut()),
-            |(is, (js, counts)): (std::ops::Range<usize>, &mut (Vec<u32>, Vec<u32>))| {
-                js.clear();
-                counts.clear();
-                make_room(counts, is.len());
-                // Room for as many pairs as the old list had here (the whole list in the first
-                // piece's buffer, once the reorders use it).
-                if old_row.len() == n + 1 {
-                    let old = (old_row[is.end] - old_row[is.start]) as usize;
-                    fit_room(js, if is.start == 0 { old.max(whole) } else { old });
+            pieces(0..n, n, parts).zip(room).zip(first.chain(rest)),
+            |((is, room), (js, ends)): ((std::ops::Range<usize>, usize), _)| {
+                if is.start > 0 {
+                    js.clear();
+                    ends.clear();
+                    fit_room(js, room);
+                    make_room(ends, is.len());
                 }
+                let at = js.len();
                 for i in is {
                     let s0 = js.len();
                     grid.for_each_near(&pos[i], |j| {
@@ -374,56 +373,28 @@ impl VerletList {
                         }
                     });
                     js[s0..].sort_unstable();
-                    counts.push((js.len() - s0) as u32);
+                    ends.push((js.len() - at) as u32);
                 }
             },
             |()| {},
         );
-        let found = &self.found[..parts];
-        let rows = || {
-            found.iter().flat_map(|(js, counts)| {
-                counts.iter().scan(0usize, move |at, &c| {
-                    let r = &js[*at..*at + c as usize];
-                    *at += c as usize;
-                    Some(r)
-                })
-            })
-        };
-        // Each new pair's old index, by a merge-join of each new row with the old one (both
-        // sorted), before the old list is overwritten; in the buffer of the first particles,
-        // which the merge does not read, until `carry` has seen it.
-        let old_rows = self.row.len() == n + 1;
-        let total: usize = found.iter().map(|(js, _)| js.len()).sum();
-        let map = &mut self.pi;
-        map.clear();
-        fit_room(map, total);
-        for (i, js) in rows().enumerate() {
-            let (mut a, b) = if old_rows {
-                (self.row[i] as usize, self.row[i + 1] as usize)
-            } else {
-                (0, 0)
-            };
-            for &j in js {
-                while a < b && self.pj[a] < j {
-                    a += 1;
-                }
-                map.push(if a < b && self.pj[a] == j {
-                    a as u32
-                } else {
-                    NO_PAIR
-                });
-            }
-        }
-        self.pj.clear();
-        fit_room(&mut self.pj, total);
-        self.row.clear();
-        make_room(&mut self.row, n + 1);
-        self.row.push(0);
-        for js in rows() {
+        for (js, ends) in &self.found[..parts - 1] {
+            let at = self.pj.len();
+            make_room(&mut self.pj, at + js.len());
             self.pj.extend_from_slice(js);
-            self.row.push(self.pj.len() as u32);
+            self.row.extend(ends.iter().map(|&e| e + at as u32));
         }
-        carry(&self.pi, &self.row);
+        carry(
+            Carried {
+                pj: &self.pj,
+                row: &self.row,
+                kept: self.pi.as_chunks::<3>().0,
+                i: 0,
+                q: 0,
+                c: 0,
+            },
+            &self.row,
+        );
         self.fill_first();
         self.rev.clear();
         self.rev_start.clear();
@@ -432,6 +403,44 @@ impl VerletList {
         self.range_at_build = cell;
         self.moved = 0.0;
         self.builds += 1;
+    }
+}
+
+/// The kept old pairs of a build found in the new list ([`VerletList::build`]): for each new
+/// pair in list order, the rank of the same pair among the kept old ones, or none. A merge of
+/// the new rows with the kept pairs, both sorted by (i, j).
+pub struct Carried<'a> {
+    pj: &'a [u32],
+    row: &'a [u32],
+    kept: &'a [[u32; 3]],
+    /// Row of the next pair, the next pair, the next kept pair.
+    i: usize,
+    q: usize,
+    c: usize,
+}
+
+impl Iterator for Carried<'_> {
+    type Item = Option<u32>;
+
+    fn next(&mut self) -> Option<Option<u32>> {
+        if self.q >= self.pj.len() {
+            return None;
+        }
+        while self.row[self.i + 1] as usize <= self.q {
+            self.i += 1;
+        }
+        let key = (self.i as u32, self.pj[self.q]);
+        self.q += 1;
+        while self.c < self.kept.len() && (self.kept[self.c][0], self.kept[self.c][1]) < key {
+            self.c += 1;
+        }
+        Some(match self.kept.get(self.c) {
+            Some(k) if (k[0], k[1]) == key => {
+                self.c += 1;
+                Some(k[2])
+            }
+            _ => None,
+        })
     }
 }
 
@@ -476,31 +485,55 @@ mod tests {
     }
 
     #[test]
-    fn a_permuted_list_is_the_list_of_the_permuted_particles() {
+    fn a_renamed_build_lists_the_permuted_particles_and_finds_every_kept_pair() {
         let (l, n) = (6.0, 300usize);
         let domain = PeriodicBox::cube(l).unwrap();
         let (pos, radius) = spheres(&mut uniform(77), l, n, (0.3, 0.2));
         let mut vl = VerletList::new(0.1, 0.2);
-        vl.build(&Team::default(), &pos, &radius, &domain, |_, _| {});
+        vl.build(
+            &Team::default(),
+            &pos,
+            &radius,
+            &domain,
+            |_| false,
+            |_, _| {},
+        );
         let old: Vec<(u32, u32)> = vl.pairs().collect();
         // A random permutation: perm[k] is the old particle at place k.
         let perm = crate::rng::Rng::new(4).permutation(n);
         let reorder = Permutation::from_order(&perm);
         let new_of = reorder.new_of();
-        let mut map = Vec::new();
-        vl.permute(&reorder, |m, _, _| {
-            map.extend(m.iter().map(|&m| (m & !SWAPPED, m & SWAPPED != 0)))
-        });
         let pos2: Vec<Vec3> = perm.iter().map(|&o| pos[o as usize]).collect();
         let rad2: Vec<f64> = perm.iter().map(|&o| radius[o as usize]).collect();
+        // Every old pair kept (rank = old index): each new pair is one of them.
+        let mut map = Vec::new();
+        let team = Team::default();
+        vl.build_renamed(
+            &team,
+            &reorder,
+            &pos2,
+            &rad2,
+            &domain,
+            |_| true,
+            |c, _| map.extend(c.map(|r| r.map(|m| (m & !SWAPPED, m & SWAPPED != 0)))),
+        );
         let mut fresh = VerletList::new(0.1, 0.2);
-        fresh.build(&Team::default(), &pos2, &rad2, &domain, |_, _| {});
+        fresh.build(
+            &Team::default(),
+            &pos2,
+            &rad2,
+            &domain,
+            |_| false,
+            |_, _| {},
+        );
         assert_eq!(vl.pi, fresh.pi);
         assert_eq!(vl.pj, fresh.pj);
         assert_eq!(vl.row, fresh.row);
         assert_eq!(vl.pos_at_build, fresh.pos_at_build);
+        assert_eq!(map.len(), old.len());
         let mut swaps = 0;
-        for (q, (&(o, swapped), (i, j))) in map.iter().zip(vl.pairs()).enumerate() {
+        for (q, (found, (i, j))) in map.iter().zip(vl.pairs()).enumerate() {
+            let &(o, swapped) = found.as_ref().expect("every pair carried");
             let (a, b) = old[o as usize];
             let (a, b) = (new_of[a as usize], new_of[b as usize]);
             assert_eq!((a.min(b), a.max(b)), (i, j), "pair {q}");
@@ -542,7 +575,14 @@ mod tests {
             let domain = PeriodicBox::cube(l).unwrap();
             let (pos, radius) = spheres(&mut rnd, l, n, (0.2, 0.4));
             let mut vl = VerletList::new(0.3, 0.2);
-            vl.build(&Team::default(), &pos, &radius, &domain, |_, _| {});
+            vl.build(
+                &Team::default(),
+                &pos,
+                &radius,
+                &domain,
+                |_| false,
+                |_, _| {},
+            );
             vl.build_transposed();
             let got: Vec<(u32, u32)> = vl.pi.iter().copied().zip(vl.pj.iter().copied()).collect();
             assert_eq!(got, brute(&pos, &radius, &domain, 0.5), "box {l}");
@@ -551,10 +591,27 @@ mod tests {
                     assert_eq!(vl.pj[p as usize] as usize, k);
                 }
             }
-            // A second build maps every pair to itself.
-            vl.build(&Team::default(), &pos, &radius, &domain, |map, _| {
-                assert!(map.iter().enumerate().all(|(a, &b)| a as u32 == b))
-            });
+            // A second build keeping every pair finds each at its own rank; keeping every
+            // third, those at theirs and no other.
+            vl.build(
+                &Team::default(),
+                &pos,
+                &radius,
+                &domain,
+                |_| true,
+                |c, _| assert!(c.enumerate().all(|(q, r)| r == Some(q as u32))),
+            );
+            vl.build(
+                &Team::default(),
+                &pos,
+                &radius,
+                &domain,
+                |q| q % 3 == 1,
+                |c, _| {
+                    let expect = |q: usize| (q % 3 == 1).then_some((q / 3) as u32);
+                    assert!(c.enumerate().all(|(q, r)| r == expect(q)))
+                },
+            );
         }
     }
 
@@ -568,7 +625,14 @@ mod tests {
                 domain.set_time(t * l);
                 let (pos, radius) = spheres(&mut rnd, l, n, (0.2, 0.3));
                 let mut vl = VerletList::new(0.2, 0.2);
-                vl.build(&Team::default(), &pos, &radius, &domain, |_, _| {});
+                vl.build(
+                    &Team::default(),
+                    &pos,
+                    &radius,
+                    &domain,
+                    |_| false,
+                    |_, _| {},
+                );
                 let got: Vec<(u32, u32)> =
                     vl.pi.iter().copied().zip(vl.pj.iter().copied()).collect();
                 assert_eq!(
@@ -638,7 +702,14 @@ mod tests {
                     lab_start.clone_from(&pos);
                 }
                 if vl.needs_rebuild(&Team::default(), &pos, &domain) {
-                    vl.build(&Team::default(), &pos, &radius, &domain, |_, _| {});
+                    vl.build(
+                        &Team::default(),
+                        &pos,
+                        &radius,
+                        &domain,
+                        |_| false,
+                        |_, _| {},
+                    );
                     rebuilds += 1;
                     continue;
                 }
@@ -694,8 +765,22 @@ mod tests {
             let b = scanned.needs_rebuild(&Team::default(), &pos, &domain);
             assert_eq!(a, b, "step {step}: bound says {a}, scan says {b}");
             if a {
-                bounded.build(&Team::default(), &pos, &radius, &domain, |_, _| {});
-                scanned.build(&Team::default(), &pos, &radius, &domain, |_, _| {});
+                bounded.build(
+                    &Team::default(),
+                    &pos,
+                    &radius,
+                    &domain,
+                    |_| false,
+                    |_, _| {},
+                );
+                scanned.build(
+                    &Team::default(),
+                    &pos,
+                    &radius,
+                    &domain,
+                    |_| false,
+                    |_, _| {},
+                );
                 rebuilds += 1;
                 continue;
             }

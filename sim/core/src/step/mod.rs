@@ -162,7 +162,8 @@ impl Stepper {
         if let Some(f) = self.fluid.as_mut() {
             f.permute(perm);
         }
-        self.kernel.reorder(perm);
+        self.kernel
+            .reorder(perm, &self.team, &world.particles, &domain);
         self.timers.sort += t.elapsed();
         self.timers.sorts += 1;
     }

@@ -10,7 +10,7 @@
 use super::forces::{ascending_union, Forces};
 use crate::domain::PeriodicBox;
 use crate::effects::{CohesionLaw, NormalLaw, PairGeom, Resolved, TangentialLaw, TorquePair};
-use crate::neighbours::{VerletList, NO_PAIR, SWAPPED};
+use crate::neighbours::{VerletList, SWAPPED};
 use crate::par::{light_parts, Team};
 use crate::permutation::Permutation;
 use crate::state::{fit_room, make_room, Particles, Vec3};
@@ -142,10 +142,10 @@ pub trait PairKernel: Send + Sync {
     /// Puts into `into` the particles of `p` in the order of the list's cells (the list's
     /// grid and the buffers of `into` kept).
     fn cell_order(&mut self, p: &Particles, domain: &PeriodicBox, into: &mut Permutation);
-    /// Follows the reorder `perm` of the particles: the list keeps its pairs under the new
-    /// names, and every contact its history (seen from the other particle when the pair is
-    /// now listed the other way round).
-    fn reorder(&mut self, perm: &Permutation);
+    /// Follows the reorder `perm` of the particles (`p` in the new order): the list is built
+    /// afresh across `team`, and every contact keeps its history (seen from the other particle
+    /// when the pair is now listed the other way round).
+    fn reorder(&mut self, perm: &Permutation, team: &Team, p: &Particles, domain: &PeriodicBox);
     /// Keeps a [`PairDiag`] per listed pair from the next evaluation on (off: no cost).
     fn set_diagnostics(&mut self, on: bool);
     /// Per-pair diagnostics of the last evaluation, indexed like the list (empty when off).
@@ -425,22 +425,12 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     fn rebuild(&mut self, team: &Team, p: &Particles, domain: &PeriodicBox) {
         let (touching, hist) = (&self.touching, &self.hist);
         let to = (&mut self.now, &mut self.hist_next);
+        // The old contacts are the kept pairs: a found one's rank is its history's.
+        let kept = |q: usize| touching[q];
         self.list
-            .build(team, &p.pos, &p.radius, domain, |map, row| {
-                // The same pairs in the same order: each found pair's history is further on
-                // in the old buffers than the last one's, so a cursor finds it.
-                let mut cursor = (0usize, 0usize);
-                let mut rank = |o: usize| {
-                    while cursor.0 < o {
-                        cursor.1 += touching[cursor.0] as usize;
-                        cursor.0 += 1;
-                    }
-                    cursor.1
-                };
-                let from = map
-                    .iter()
-                    .map(|&o| (o != NO_PAIR).then(|| (o as usize, rank(o as usize), false)));
-                carry_over::<T>(p.len(), row, from, (touching, hist), to);
+            .build(team, &p.pos, &p.radius, domain, kept, |carried, row| {
+                let from = carried.map(|r| r.map(|r| (r as usize, false)));
+                carry_over::<T>(p.len(), row, from, hist, to);
             });
         self.take_carried();
     }
@@ -481,8 +471,9 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         let (builds, scans) = (self.list.builds, self.list.scans);
         self.list = VerletList::new(self.list.reach, self.list.skin);
         // A fresh list carries nothing over: the state comes from `kept` below.
+        let none = |_: usize| false;
         self.list
-            .build(&Team::default(), &p.pos, &p.radius, domain, |_, _| {});
+            .build(&Team::default(), &p.pos, &p.radius, domain, none, |_, _| {});
         self.list.builds += builds;
         self.list.scans = scans;
         let pairs = self.list.len();
@@ -509,16 +500,16 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             .map(|e| e.1)
             .collect::<Vec<_>>()];
         let mut at = 0;
-        let from = touching.iter().enumerate().map(|(q, &t)| {
+        let from = touching.iter().map(|&t| {
             let r = at;
             at += t as usize;
-            Some((q, r, false))
+            t.then_some((r, false))
         });
         carry_over::<T>(
             p.len(),
             &self.list.row,
             from,
-            (&touching, &hist),
+            &hist,
             (&mut self.now, &mut self.hist_next),
         );
         self.take_carried();
@@ -1170,43 +1161,39 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> PairKernel for Pair<N, C, T
         self.list.cell_order(&p.pos, domain, p.max_radius(), into);
     }
 
-    fn reorder(&mut self, perm: &Permutation) {
+    fn reorder(&mut self, perm: &Permutation, team: &Team, p: &Particles, domain: &PeriodicBox) {
         let (touching, hist) = (&self.touching, &self.hist);
         let to = (&mut self.now, &mut self.hist_next);
-        self.list.permute(perm, |map, row, rank| {
-            // Where each old pair's history lies among the old touching pairs' (the pairs
-            // come in another order now).
-            rank.clear();
-            let mut at = 0u32;
-            rank.extend(touching.iter().map(|&t| {
-                let r = at;
-                at += t as u32;
-                r
-            }));
-            let from = map.iter().map(|&m| {
-                let o = (m & !SWAPPED) as usize;
-                Some((o, rank[o] as usize, m & SWAPPED != 0))
-            });
-            carry_over::<T>(perm.len(), row, from, (touching, hist), to);
-        });
+        let kept = |q: usize| touching[q];
+        self.list.build_renamed(
+            team,
+            perm,
+            &p.pos,
+            &p.radius,
+            domain,
+            kept,
+            |carried, row| {
+                let from = carried.map(|r| r.map(|r| ((r & !SWAPPED) as usize, r & SWAPPED != 0)));
+                carry_over::<T>(p.len(), row, from, hist, to);
+            },
+        );
         self.take_carried();
     }
 }
 
 /// Gives each pair q of a new list (rows `row` over `n` particles) the contact state of the
-/// old pair that `from` yields for it, (old pair, rank of its history among the old touching
-/// pairs', swapped), none for a new pair: its flag in `to.0` and, when touching, its history
-/// (seen from the other particle when the two swapped order) in its chunk's buffer of `to.1`.
-/// `old` is the old list's flags and per-chunk history.
+/// old contact that `from` yields for it, (rank of its history among the old contacts',
+/// swapped), none for a pair not touching before: its flag in `to.0` and, when touching, its
+/// history (seen from the other particle when the two swapped order) in its chunk's buffer of
+/// `to.1`. `old_h` is the old list's per-chunk history.
 #[allow(clippy::type_complexity)]
 fn carry_over<T: TangentialLaw>(
     n: usize,
     row: &[u32],
-    mut from: impl Iterator<Item = Option<(usize, usize, bool)>>,
-    old: (&[bool], &[Vec<T::History>]),
+    mut from: impl Iterator<Item = Option<(usize, bool)>>,
+    old_h: &[Vec<T::History>],
     to: (&mut Vec<bool>, &mut Vec<Vec<T::History>>),
 ) {
-    let (old_t, old_h) = old;
     let (now, next) = to;
     let chunks = chunk_count(n);
     next.resize_with(chunks, Vec::new);
@@ -1235,7 +1222,7 @@ fn carry_over<T: TangentialLaw>(
         );
         for _ in qa..qb {
             let touching = match from.next().flatten() {
-                Some((o, r, swapped)) if old_t[o] => {
+                Some((r, swapped)) => {
                     if T::ACTIVE {
                         let h = at(r);
                         next.push(if swapped { T::history_swapped(h) } else { *h });
