@@ -484,20 +484,18 @@ mod tests {
         v
     }
 
+    /// Builds `vl` keeping nothing of its old pairs.
+    fn plain(vl: &mut VerletList, pos: &[Vec3], radius: &[f64], domain: &PeriodicBox) {
+        vl.build(&Team::default(), pos, radius, domain, |_| false, |_, _| {});
+    }
+
     #[test]
     fn a_renamed_build_lists_the_permuted_particles_and_finds_every_kept_pair() {
         let (l, n) = (6.0, 300usize);
         let domain = PeriodicBox::cube(l).unwrap();
         let (pos, radius) = spheres(&mut uniform(77), l, n, (0.3, 0.2));
         let mut vl = VerletList::new(0.1, 0.2);
-        vl.build(
-            &Team::default(),
-            &pos,
-            &radius,
-            &domain,
-            |_| false,
-            |_, _| {},
-        );
+        plain(&mut vl, &pos, &radius, &domain);
         let old: Vec<(u32, u32)> = vl.pairs().collect();
         // A random permutation: perm[k] is the old particle at place k.
         let perm = crate::rng::Rng::new(4).permutation(n);
@@ -518,14 +516,7 @@ mod tests {
             |c, _| map.extend(c.map(|r| r.map(|m| (m & !SWAPPED, m & SWAPPED != 0)))),
         );
         let mut fresh = VerletList::new(0.1, 0.2);
-        fresh.build(
-            &Team::default(),
-            &pos2,
-            &rad2,
-            &domain,
-            |_| false,
-            |_, _| {},
-        );
+        plain(&mut fresh, &pos2, &rad2, &domain);
         assert_eq!(vl.pi, fresh.pi);
         assert_eq!(vl.pj, fresh.pj);
         assert_eq!(vl.row, fresh.row);
@@ -575,14 +566,7 @@ mod tests {
             let domain = PeriodicBox::cube(l).unwrap();
             let (pos, radius) = spheres(&mut rnd, l, n, (0.2, 0.4));
             let mut vl = VerletList::new(0.3, 0.2);
-            vl.build(
-                &Team::default(),
-                &pos,
-                &radius,
-                &domain,
-                |_| false,
-                |_, _| {},
-            );
+            plain(&mut vl, &pos, &radius, &domain);
             vl.build_transposed();
             let got: Vec<(u32, u32)> = vl.pi.iter().copied().zip(vl.pj.iter().copied()).collect();
             assert_eq!(got, brute(&pos, &radius, &domain, 0.5), "box {l}");
@@ -625,14 +609,7 @@ mod tests {
                 domain.set_time(t * l);
                 let (pos, radius) = spheres(&mut rnd, l, n, (0.2, 0.3));
                 let mut vl = VerletList::new(0.2, 0.2);
-                vl.build(
-                    &Team::default(),
-                    &pos,
-                    &radius,
-                    &domain,
-                    |_| false,
-                    |_, _| {},
-                );
+                plain(&mut vl, &pos, &radius, &domain);
                 let got: Vec<(u32, u32)> =
                     vl.pi.iter().copied().zip(vl.pj.iter().copied()).collect();
                 assert_eq!(
@@ -702,14 +679,7 @@ mod tests {
                     lab_start.clone_from(&pos);
                 }
                 if vl.needs_rebuild(&Team::default(), &pos, &domain) {
-                    vl.build(
-                        &Team::default(),
-                        &pos,
-                        &radius,
-                        &domain,
-                        |_| false,
-                        |_, _| {},
-                    );
+                    plain(&mut vl, &pos, &radius, &domain);
                     rebuilds += 1;
                     continue;
                 }
@@ -765,22 +735,8 @@ mod tests {
             let b = scanned.needs_rebuild(&Team::default(), &pos, &domain);
             assert_eq!(a, b, "step {step}: bound says {a}, scan says {b}");
             if a {
-                bounded.build(
-                    &Team::default(),
-                    &pos,
-                    &radius,
-                    &domain,
-                    |_| false,
-                    |_, _| {},
-                );
-                scanned.build(
-                    &Team::default(),
-                    &pos,
-                    &radius,
-                    &domain,
-                    |_| false,
-                    |_, _| {},
-                );
+                plain(&mut bounded, &pos, &radius, &domain);
+                plain(&mut scanned, &pos, &radius, &domain);
                 rebuilds += 1;
                 continue;
             }
