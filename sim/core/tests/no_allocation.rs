@@ -5,7 +5,7 @@
 //! the flow to settle (its contact count steady within a few per cent) and the buffers to
 //! reach the run's high-water mark (a buffer grows only past it: a sheared cohesive flow still
 //! agglomerating, 4 % more contacts over the window, grew two history buffers). The scenes:
-//! the dilute gas, and the dense sheared frictional cohesive flow sorted every 50 steps, in
+//! the dilute gas, and the dense sheared frictional cohesive flow sorted every 250 steps, in
 //! calls of 1 and of 100 steps, and two gas-solid flows whose fluid steps every few particle
 //! steps: the cooling one with the unsteady correction (each particle's own disturbance on every
 //! mode), the local solid fraction and a coupling filter, and the driven (sedimenting) one with

@@ -193,6 +193,11 @@ pub struct Pair<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> {
 /// them at this size in a spatially sorted dense packing).
 const CHUNK: usize = 4096;
 
+/// Entries a chunk's history buffer may hold unused beyond a quarter of its room before it is
+/// shrunk (3 kB): a few contacts wander by more than a quarter between rebuilds (a dilute
+/// gas-solid flow's 5 to 25), and a buffer shrunk at a low would grow again at the next high.
+const HISTORY_SPARE: usize = 128;
+
 /// Pairs per block of the passes over a chunk's pairs (a 7 kB stack buffer).
 const NEAR_BLOCK: usize = 128;
 
@@ -438,7 +443,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     /// After [`carry_over`]: the carried state is the current one, and every chunk's history
     /// buffers have room for its contacts and an eighth more, so that contacts beginning until
     /// the next rebuild rarely reallocate: a buffer with less room is grown to that and an
-    /// eighth ([`make_room`]), one with more than a quarter beyond it is shrunk to it, and one
+    /// eighth ([`make_room`]), one with more than a quarter (and [`HISTORY_SPARE`]) beyond it
+    /// is shrunk to it, and one
     /// in between is left as it is (a settled run's contact count wanders within it, and
     /// allocates nothing). A melting lattice start or a shear start's transient touches more
     /// pairs than the flow that follows; a rule of twice the room kept up to 2.5 times the
@@ -451,7 +457,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         for (kept, next) in self.hist.iter_mut().zip(&mut self.hist_next) {
             let room = kept.len() + kept.len() / 8 + 16;
             for v in [kept, next] {
-                if v.capacity() > room + room / 4 {
+                if v.capacity() > room + room / 4 + HISTORY_SPARE {
                     v.shrink_to(room);
                 }
                 make_room(v, room);
