@@ -61,13 +61,19 @@ impl AtBuild {
             };
             x.clear();
             let per = [0, 1, 2].map(|c| STEPS / [l.x, l.y, l.z][c]);
+            let offset = domain.offset();
             x.extend(pos.iter().map(|p| {
                 // The nearest step, modulo the box (through i64, whose low 16 bits are the
                 // step modulo 2¹⁶ for either sign): a position at the box edge is the edge at
                 // 0, one outside the box its periodic image. No f64 remainder: fmod was a
                 // tenth of a dilute gas's rebuild.
-                let k = |c: usize| ((p[c] * per[c]).round() as i64) as u16;
-                [k(0), k(1), k(2)]
+                let k = |v: f64, c: usize| ((v * per[c]).round() as i64) as u16;
+                // A y rounded onto the edge at L_y (or from below 0) is kept as the image
+                // across the sliding boundary, x shifted by the offset as a crossing
+                // particle's is; otherwise the scan's nearest image of x − x̃ would carry the
+                // offset (0 without shear: x unchanged).
+                let wraps = ((p.y * per[1]).round() as i64).div_euclid(1 << 16);
+                [k(p.x - wraps as f64 * offset, 0), k(p.y, 1), k(p.z, 2)]
             }));
             *self = Self::Fixed { x, step };
             fixed
@@ -142,12 +148,21 @@ mod tests {
     use super::*;
 
     /// The kept positions read back within the bound `record` returns (half of it: the other
-    /// half is the sheared strain term's), in either kind, at the box edges and just outside.
+    /// half is the sheared strain term's), in either kind, at the box edges and just outside,
+    /// with and without sliding images (a y kept across the sliding boundary takes the offset
+    /// with it: without that, the edge's particle read as moved by the offset).
     #[test]
     fn kept_positions_are_within_the_rounding_bound() {
         let team = Team::default();
-        for (l, kind) in [(14.756, "fixed"), (600.0, "float")] {
-            let domain = PeriodicBox::cube(l).unwrap();
+        for (l, kind, rate) in [
+            (14.756, "fixed", 0.0),
+            (600.0, "float", 0.0),
+            (14.756, "fixed", 1.0),
+            (600.0, "float", 1.0),
+        ] {
+            let mut domain = PeriodicBox::sheared(Vec3::new(l, l, l), rate).unwrap();
+            domain.set_time(0.37);
+            assert_eq!(domain.offset() > 1.0, rate > 0.0);
             let mut rng = crate::rng::Rng::new(9);
             let mut pos: Vec<Vec3> = (0..2000)
                 .map(|_| Vec3::new(rng.uniform() * l, rng.uniform() * l, rng.uniform() * l))
@@ -162,12 +177,16 @@ mod tests {
             assert_eq!(matches!(kept, AtBuild::Fixed { .. }), kind == "fixed");
             assert_eq!(kept.len(), pos.len());
             let moved = kept.max_moved2(&team, &pos, &domain, 0.0).sqrt();
-            assert!(moved <= 0.5 * bound, "{kind}: {moved} > {}", 0.5 * bound);
-            assert!(moved > 0.05 * bound, "{kind}: {moved} vs {bound}");
+            assert!(
+                moved <= 0.5 * bound,
+                "{kind} {rate}: {moved} > {}",
+                0.5 * bound
+            );
+            assert!(moved > 0.05 * bound, "{kind} {rate}: {moved} vs {bound}");
             // A displacement of 0.05 is read as 0.05 to within the bound.
             let shifted: Vec<Vec3> = pos.iter().map(|x| x + Vec3::new(0.0, 0.05, 0.0)).collect();
             let seen = kept.max_moved2(&team, &shifted, &domain, 0.0).sqrt();
-            assert!((seen - 0.05).abs() <= 0.5 * bound, "{kind}: {seen}");
+            assert!((seen - 0.05).abs() <= 0.5 * bound, "{kind} {rate}: {seen}");
         }
     }
 }
