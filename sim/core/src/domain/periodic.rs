@@ -28,6 +28,15 @@ pub struct PeriodicBox {
     pub(super) offset: f64,
 }
 
+/// x rounded to the nearest integer, ties to even, for |x| < 2^51: adding and subtracting
+/// 1.5 · 2^52 leaves no fraction bits (baseline x86-64 has no rounding instruction, and `round`
+/// is a library call there). The result is +0.0 for any x that rounds to zero.
+#[inline(always)]
+fn round_even(x: f64) -> f64 {
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    (x + SHIFT) - SHIFT
+}
+
 impl PeriodicBox {
     /// A box with sides `l` [m].
     pub fn new(l: Vec3) -> Result<Self, DomainError> {
@@ -61,8 +70,11 @@ impl PeriodicBox {
 
     /// Nearest periodic image of a separation vector.
     ///
-    /// Separations of wrapped positions are within one box length, so one conditional shift
-    /// per axis is exact; `round` (a libm call on baseline x86-64) is kept only for larger ones.
+    /// Branch-free: in a dense packing whether a listed pair crosses a side is close to a coin
+    /// toss, and the conditional shifts it replaced cost the pair loop's first pass more in
+    /// mispredictions than the arithmetic. Separations of wrapped positions are within one box
+    /// length, where d − k L with k = ±1 or 0 is exactly the one subtraction of a conditional
+    /// shift; an exact tie at half a box may go to either image.
     #[inline(always)]
     pub fn min_image(&self, d: Vec3) -> Vec3 {
         self.min_image_jump(d).0
@@ -74,7 +86,8 @@ impl PeriodicBox {
     #[inline(always)]
     pub fn min_image_jump(&self, d: Vec3) -> (Vec3, f64) {
         // k: boxes the image of j was moved up in y.
-        let (y, k) = Self::nearest_k(d.y, self.l.y, self.inv_l.y);
+        let k = round_even(d.y * self.inv_l.y);
+        let y = d.y - self.l.y * k;
         let x = Self::nearest(d.x - k * self.offset, self.l.x, self.inv_l.x);
         (
             Vec3::new(x, y, Self::nearest(d.z, self.l.z, self.inv_l.z)),
@@ -82,51 +95,9 @@ impl PeriodicBox {
         )
     }
 
-    /// [`Self::nearest`] and the number of box lengths k it subtracted (d − k L).
-    #[inline(always)]
-    fn nearest_k(d: f64, l: f64, inv_l: f64) -> (f64, f64) {
-        let h = 0.5 * l;
-        if d > h {
-            let s = d - l;
-            if s > h {
-                let k = (d * inv_l).round();
-                (d - l * k, k)
-            } else {
-                (s, 1.0)
-            }
-        } else if d < -h {
-            let s = d + l;
-            if s < -h {
-                let k = (d * inv_l).round();
-                (d - l * k, k)
-            } else {
-                (s, -1.0)
-            }
-        } else {
-            (d, 0.0)
-        }
-    }
-
     #[inline(always)]
     fn nearest(d: f64, l: f64, inv_l: f64) -> f64 {
-        let h = 0.5 * l;
-        if d > h {
-            let s = d - l;
-            if s > h {
-                d - l * (d * inv_l).round()
-            } else {
-                s
-            }
-        } else if d < -h {
-            let s = d + l;
-            if s < -h {
-                d - l * (d * inv_l).round()
-            } else {
-                s
-            }
-        } else {
-            d
-        }
+        d - l * round_even(d * inv_l)
     }
 
     /// Maps a position back into the primary box.

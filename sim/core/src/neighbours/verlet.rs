@@ -48,6 +48,9 @@ pub struct VerletList {
     found: Vec<(Vec<u32>, Vec<u32>)>,
     /// Largest listed centre distance at the build, 2 r_max + reach + skin [m].
     range_at_build: f64,
+    /// The one radius of every particle at the build, when they are all alike [m] (the pair
+    /// loop's range test then needs no radius per pair).
+    pub uniform_radius: Option<f64>,
     /// Number of builds so far.
     pub builds: u64,
     /// Number of displacement scans so far (the skin tests the drift bound did not settle).
@@ -58,6 +61,8 @@ pub struct VerletList {
     /// Displacement bound of the drift since the last test [m]; None when positions may have
     /// changed by other means since then.
     pending: Option<f64>,
+    /// Strain γ̇ Δt since the build at the last test (0 without shear).
+    strain_at_test: f64,
 }
 
 impl VerletList {
@@ -72,10 +77,11 @@ impl VerletList {
     }
 
     /// Tells the list that every particle moved by at most `max_step` [m] since the last
-    /// [`Self::needs_rebuild`] (the drift's max |v| Δt). Until the bound summed over the
-    /// drifts reaches skin/2 (less twice the rounding of the kept positions) the unsheared
-    /// test needs no scan, and it scans from the first step the bound exceeds that, so it
-    /// rebuilds at exactly the step the scan alone would.
+    /// [`Self::needs_rebuild`] (the drift's max |v| Δt; in a sheared box the peculiar max
+    /// |v'| Δt). Until the bound summed over the drifts reaches skin/2 (less twice the
+    /// rounding of the kept positions, and in a sheared box less the strain's share) the test
+    /// needs no scan, and it scans from the first step the bound exceeds that, so it rebuilds
+    /// at exactly the step the scan alone would.
     pub fn drifted(&mut self, max_step: f64) {
         self.pending = Some(self.pending.unwrap_or(0.0) + max_step);
     }
@@ -159,21 +165,27 @@ impl VerletList {
                 return true;
             }
         }
-        if !domain.is_sheared() {
+        let ulp = 4.0 * f64::EPSILON * domain.lengths().max();
+        match drifted {
             // Unsheared, |Δx_k| ≤ the sum of the drifts' max |v| Δt. The margin covers the
             // rounding of x + v Δt and of the wrap (a few ulp of L per step).
-            match drifted {
-                Some(step) => {
-                    let ulp = 4.0 * f64::EPSILON * domain.lengths().max();
-                    self.moved += step * (1.0 + 1e-12) + ulp;
-                }
-                None => self.moved = f64::INFINITY,
+            Some(step) if !domain.is_sheared() => self.moved += step * (1.0 + 1e-12) + ulp,
+            // Sheared, a step changes d_k by v'_k Δt + γ̇ Δt (y_k − y⁰_k) x̂ (the streaming at
+            // the particle against that at its kept height), and |y_k − y⁰_k| ≤ |d_k|: the
+            // bound grows by the drifts' max |v'| Δt and by the factor 1 + |γ̇ Δt| (here
+            // e^δ ≤ 1 + δ + δ² for the strain δ since the last test, however many drifts).
+            Some(step) => {
+                let grow = (strain - self.strain_at_test).abs();
+                self.moved =
+                    (self.moved + step * (1.0 + 1e-12) + 2.0 * ulp) * (1.0 + grow + grow * grow);
             }
-            // The scan sees a displacement up to half the rounding longer than it is and
-            // rebuilds past half − rounding: below half − 2 rounding it could not.
-            if self.moved <= half - 2.0 * self.rounding_at_build {
-                return false;
-            }
+            None => self.moved = f64::INFINITY,
+        }
+        self.strain_at_test = strain;
+        // The scan sees a displacement up to half the rounding longer than it is and
+        // rebuilds past half − rounding: below half − 2 rounding it could not.
+        if self.moved <= half - 2.0 * self.rounding_at_build {
+            return false;
         }
         // The scan sees the displacement from the rounded position: a particle is taken to
         // have moved skin/2 once the seen one is within the rounding of it.
@@ -184,8 +196,11 @@ impl VerletList {
         let lim = seen_half * seen_half;
         self.scans += 1;
         let d2 = self.pos_at_build.max_moved2(team, pos, domain, strain);
-        // The scan's maximum and the rounding are the bound from here on.
-        self.moved = d2.sqrt() + self.rounding_at_build;
+        // The scan's maximum and the rounding are the bound from here on (in a sheared box
+        // with the rounding of the strain term and of the image shift, a few ulp of L, on
+        // either side: the scan's d and the one it bounds next).
+        let sheared_ulp = if domain.is_sheared() { 4.0 * ulp } else { 0.0 };
+        self.moved = d2.sqrt() + self.rounding_at_build + sheared_ulp;
         d2 > lim
     }
 
@@ -319,6 +334,8 @@ impl VerletList {
     ) {
         let n = pos.len();
         let r_max = radius.iter().copied().fold(0.0, f64::max);
+        let r_min = radius.iter().copied().fold(f64::INFINITY, f64::min);
+        self.uniform_radius = (n > 0 && r_min == r_max).then_some(r_max);
         let range = self.reach + self.skin;
         let cell = self.range(r_max);
         self.grid.rebin(pos, domain, cell);
@@ -402,6 +419,7 @@ impl VerletList {
         self.offset_at_build = domain.offset();
         self.range_at_build = cell;
         self.moved = 0.0;
+        self.strain_at_test = 0.0;
         self.builds += 1;
     }
 }
@@ -767,5 +785,66 @@ mod tests {
         bounded.drifted(0.0);
         assert!(!bounded.needs_rebuild(&Team::default(), &pos, &domain));
         assert_eq!(bounded.scans, before + 1);
+    }
+
+    #[test]
+    fn the_peculiar_drift_bound_rebuilds_a_sheared_list_at_the_scans_steps() {
+        // The same in a Lees-Edwards box: the particles stream with u_x = γ̇ (y − L_y/2) and
+        // cross the sliding boundary; one list is told each drift's max |v'| Δt (peculiar),
+        // the other scans every step.
+        let mut rnd = uniform(4242);
+        let (l, n, reach, skin, rate) = (10.0, 500usize, 0.05, 0.2, 0.5);
+        let mut domain = PeriodicBox::sheared(Vec3::new(l, l, l), rate).unwrap();
+        let mut pos: Vec<Vec3> = (0..n)
+            .map(|_| Vec3::new(rnd() * l, rnd() * l, rnd() * l))
+            .collect();
+        let radius = vec![0.25; n];
+        let mut peculiar =
+            |rnd: &mut dyn FnMut() -> f64| Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 1.5;
+        let mut vel: Vec<Vec3> = pos
+            .iter()
+            .map(|x| peculiar(&mut rnd) + Vec3::x() * domain.streaming(x.y))
+            .collect();
+        let (mut bounded, mut scanned) =
+            (VerletList::new(reach, skin), VerletList::new(reach, skin));
+        let dt = 2e-3;
+        let (mut rebuilds, mut crossings) = (0, 0);
+        for step in 0..3000 {
+            domain.set_time((step + 1) as f64 * dt);
+            let mut fastest = 0.0f64;
+            for (x, v) in pos.iter_mut().zip(vel.iter_mut()) {
+                if rnd() > 0.97 {
+                    *v = peculiar(&mut rnd) + Vec3::x() * domain.streaming(x.y);
+                }
+                fastest = fastest.max(domain.peculiar(x, v).norm());
+                *x += *v * dt;
+                crossings += (domain.wrap_moving(x, v) != 0.0) as usize;
+            }
+            if step > 0 {
+                bounded.drifted(fastest * dt);
+            }
+            let a = bounded.needs_rebuild(&Team::default(), &pos, &domain);
+            let b = scanned.needs_rebuild(&Team::default(), &pos, &domain);
+            assert_eq!(a, b, "step {step}: bound says {a}, scan says {b}");
+            if a {
+                plain(&mut bounded, &pos, &radius, &domain);
+                plain(&mut scanned, &pos, &radius, &domain);
+                rebuilds += 1;
+                continue;
+            }
+            let listed: std::collections::HashSet<(u32, u32)> = bounded.pairs().collect();
+            for (i, j) in brute(&pos, &radius, &domain, reach) {
+                assert!(
+                    listed.contains(&(i, j)),
+                    "step {step}: ({i}, {j}) not listed"
+                );
+            }
+        }
+        println!(
+            "{rebuilds} rebuilds, {crossings} crossings; scans: {} with the bound, {} without",
+            bounded.scans, scanned.scans
+        );
+        assert!(rebuilds > 10 && crossings > 100, "{rebuilds}, {crossings}");
+        assert!(bounded.scans * 2 < scanned.scans, "{} scans", bounded.scans);
     }
 }

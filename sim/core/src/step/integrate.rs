@@ -159,8 +159,8 @@ fn union<'a>(a: &'a Forces, b: &'a Forces) -> Option<impl Iterator<Item = usize>
 /// again for this step), [`Owed::Correction`] that of [`correct_kick`] (v + (F − F_old)/m Δt/2).
 ///
 /// Returns the kinetic energy those jumps added [J] when `count` asks for it (summed in index
-/// order, so sequential; 0 otherwise), the largest |v| Δt of the pass [m], the bound on this
-/// step's displacement that spares the neighbour list its scan (a maximum, so the same for any
+/// order, so sequential; 0 otherwise), the largest |v| Δt of the pass [m] (|v'| Δt, peculiar, in
+/// a sheared box), the bound on this step's displacement that spares the neighbour list its scan (a maximum, so the same for any
 /// thread count), and whether every velocity it wrote is finite (the guard's non-finite
 /// check, read off the pass that touches them anyway; x + v Δt stays finite while v does).
 pub(super) fn kick_drift(
@@ -264,7 +264,8 @@ fn kick_acting(team: &Team, p: &mut Particles, f: &Forces, dt: f64, owed: Owed) 
 /// v_x of a crossing particle) and per use of the jumps (`COUNT`: their kinetic energy is
 /// summed, in index order on the calling thread) and per owed kick (`OWED`: [`NONE`], [`KICK`],
 /// or [`CORRECTION`] with the old forces `f0`, empty otherwise). Returns the largest |v|² of the
-/// pass, the energy the jumps added (0 unless counted) and whether every velocity is finite.
+/// pass (|v'|², peculiar, in a sheared box), the energy the jumps added (0 unless counted) and
+/// whether every velocity is finite.
 fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
     team: &Team,
     p: &mut Particles,
@@ -289,6 +290,7 @@ fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
         &p.mass[..],
         f0,
     );
+    let (rate, mid) = (domain.shear_rate(), 0.5 * domain.lengths().y);
     let (mut fastest, mut gained, mut finite) = (0.0f64, 0.0, true);
     team.scatter(
         pieces(data, n, parts),
@@ -309,6 +311,14 @@ fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
                 // A NaN or infinity in v makes the sum non-finite (so does a speed past
                 // 1e154 m/s, blown up as surely); one add, no branch.
                 squares += s;
+                // The list's skin test in a sheared box is on peculiar displacements: the
+                // bound it is told is max |v'| Δt, v' = v − γ̇ (y − L_y/2) x̂ (ch4 §2.3).
+                let s = if SHEARED {
+                    let vx = v.x - rate * (xs[k].y - mid);
+                    vx * vx + v.y * v.y + v.z * v.z
+                } else {
+                    s
+                };
                 if s > fastest {
                     fastest = s;
                 }
@@ -347,7 +357,8 @@ fn kick_drift_chunks<const SHEARED: bool, const COUNT: bool, const OWED: u8>(
 pub(super) struct Drift {
     /// Kinetic energy added by the streaming jumps [J] (0 unless counted).
     pub gained: f64,
-    /// Largest displacement of the drift, max |v| Δt [m].
+    /// Largest displacement of the drift, max |v| Δt [m]; in a sheared box the largest
+    /// peculiar one, max |v'| Δt.
     pub max_step: f64,
     /// Every velocity the pass wrote is finite (and so every position it drifted).
     pub finite: bool,

@@ -763,27 +763,45 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         let mut near = [Near::default(); NEAR_BLOCK];
         let mut at = 0u32;
         let keep = !s.diag.is_empty() || !s.kinds.is_empty();
-        for b0 in (qa..qb).step_by(NEAR_BLOCK) {
+        // The first pass keeps everything it reads in registers: the box by value, the
+        // chunk's slices cut once, the ended count local, and one squared range for spheres
+        // all alike (a radius pair per pair otherwise).
+        let (domain, pos) = (*st.domain, &p.pos[..]);
+        let (pis, pjs, was_at) = (&l.pi[qa..qb], &l.pj[qa..qb], &self.touching[qa..qb]);
+        let alike = l.uniform_radius.map(|r| {
+            let lim = (r + r + l.reach) * (1.0 + 1e-9);
+            lim * lim
+        });
+        let mut ended = 0usize;
+        for b0 in (0..qb - qa).step_by(NEAR_BLOCK) {
+            let b1 = (b0 + NEAR_BLOCK).min(qb - qa);
             let mut nb = 0usize;
-            for q in b0..(b0 + NEAR_BLOCK).min(qb) {
-                let (i, j) = (l.pi[q] as usize, l.pj[q] as usize);
-                let (sep, jump) = st.domain.min_image_jump(p.pos[i] - p.pos[j]);
-                let was = self.touching[q];
-                let close = self.within_reach(p, i, j, &sep);
+            for k in b0..b1 {
+                let (i, j) = (pis[k] as usize, pjs[k] as usize);
+                let (sep, jump) = domain.min_image_jump(pos[i] - pos[j]);
+                let was = was_at[k];
+                let close = match alike {
+                    Some(lim2) => sep.norm_squared() <= lim2,
+                    None => self.within_reach(p, i, j, &sep),
+                };
                 // Field by field: |r| and 1/|r| are filled for the near ones only.
                 let e = &mut near[nb];
-                (e.q, e.at, e.sep, e.jump) = (q as u32, at, sep, jump);
+                (e.q, e.at, e.sep, e.jump) = ((qa + k) as u32, at, sep, jump);
                 nb += close as usize;
                 at += was as u32;
-                seen.ended += (was && !close) as usize;
-                s.now[q - qa] = false;
-                if keep {
+                ended += (was && !close) as usize;
+            }
+            s.now[b0..b1].fill(false);
+            if keep {
+                for k in b0..b1 {
+                    let (i, j) = (pis[k] as usize, pjs[k] as usize);
+                    let (sep, jump) = domain.min_image_jump(pos[i] - pos[j]);
                     let r = PairResult::<T::Torque>::apart(sep, jump);
                     if !s.diag.is_empty() {
-                        s.diag[q - qa] = r.diag();
+                        s.diag[k] = r.diag();
                     }
                     if !s.kinds.is_empty() {
-                        s.kinds[q - qa] = [Vec3::zeros(); 3];
+                        s.kinds[k] = [Vec3::zeros(); 3];
                     }
                 }
             }
@@ -852,6 +870,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
                 }
             }
         }
+        seen.ended += ended;
         acting.sort_unstable();
         acting.dedup();
         s.acting[0] = acting;
