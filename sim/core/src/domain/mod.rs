@@ -4,4 +4,4 @@
 mod lees_edwards;
 mod periodic;
 
-pub use periodic::{DomainError, PeriodicBox};
+pub use periodic::{DomainError, Images2, PeriodicBox};

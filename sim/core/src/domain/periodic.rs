@@ -33,8 +33,21 @@ pub struct PeriodicBox {
 /// is a library call there). The result is +0.0 for any x that rounds to zero.
 #[inline(always)]
 fn round_even(x: f64) -> f64 {
-    const SHIFT: f64 = 6_755_399_441_055_744.0;
-    (x + SHIFT) - SHIFT
+    (x + ROUND_SHIFT) - ROUND_SHIFT
+}
+
+/// 1.5 · 2^52 ([`round_even`]).
+const ROUND_SHIFT: f64 = 6_755_399_441_055_744.0;
+
+/// Two nearest images at once ([`PeriodicBox::min_image_jump2`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Images2 {
+    /// The nearest-image separations r.
+    pub sep: [Vec3; 2],
+    /// Their streaming-velocity jumps J.
+    pub jump: [f64; 2],
+    /// |r|².
+    pub r2: [f64; 2],
 }
 
 impl PeriodicBox {
@@ -93,6 +106,65 @@ impl PeriodicBox {
             Vec3::new(x, y, Self::nearest(d.z, self.l.z, self.inv_l.z)),
             k * self.shear_rate * self.l.y,
         )
+    }
+
+    /// [`Self::min_image_jump`] of the two separations a[0] − b[0] and a[1] − b[1] at once, with
+    /// their squared lengths: the pair loop's first pass takes its listed pairs two by two. The
+    /// same operations lane by lane, so the same bits; on x86-64 in the two lanes of SSE2 (part
+    /// of its baseline), half the instructions of two calls.
+    #[inline(always)]
+    pub fn min_image_jump2(&self, a: [Vec3; 2], b: [Vec3; 2]) -> Images2 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            // SAFETY: SSE2 is in the x86-64 baseline, so these intrinsics are always available;
+            // none of them touches memory.
+            unsafe {
+                let lanes = |c: usize| {
+                    _mm_sub_pd(_mm_set_pd(a[1][c], a[0][c]), _mm_set_pd(b[1][c], b[0][c]))
+                };
+                let all = |v: f64| _mm_set1_pd(v);
+                let shift = all(ROUND_SHIFT);
+                let round = |v: __m128d| _mm_sub_pd(_mm_add_pd(v, shift), shift);
+                let (dx, dy, dz) = (lanes(0), lanes(1), lanes(2));
+                let k = round(_mm_mul_pd(dy, all(self.inv_l.y)));
+                let y = _mm_sub_pd(dy, _mm_mul_pd(all(self.l.y), k));
+                let dx = _mm_sub_pd(dx, _mm_mul_pd(k, all(self.offset)));
+                let nearest = |d: __m128d, l: f64, inv_l: f64| {
+                    _mm_sub_pd(d, _mm_mul_pd(all(l), round(_mm_mul_pd(d, all(inv_l)))))
+                };
+                let x = nearest(dx, self.l.x, self.inv_l.x);
+                let z = nearest(dz, self.l.z, self.inv_l.z);
+                let jump = _mm_mul_pd(_mm_mul_pd(k, all(self.shear_rate)), all(self.l.y));
+                // (x² + y²) + z², the order of `norm_squared`.
+                let r2 = _mm_add_pd(
+                    _mm_add_pd(_mm_mul_pd(x, x), _mm_mul_pd(y, y)),
+                    _mm_mul_pd(z, z),
+                );
+                let lo = |v: __m128d| _mm_cvtsd_f64(v);
+                let hi = |v: __m128d| _mm_cvtsd_f64(_mm_unpackhi_pd(v, v));
+                Images2 {
+                    sep: [
+                        Vec3::new(lo(x), lo(y), lo(z)),
+                        Vec3::new(hi(x), hi(y), hi(z)),
+                    ],
+                    jump: [lo(jump), hi(jump)],
+                    r2: [lo(r2), hi(r2)],
+                }
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let ((s0, j0), (s1, j1)) = (
+                self.min_image_jump(a[0] - b[0]),
+                self.min_image_jump(a[1] - b[1]),
+            );
+            Images2 {
+                sep: [s0, s1],
+                jump: [j0, j1],
+                r2: [s0.norm_squared(), s1.norm_squared()],
+            }
+        }
     }
 
     #[inline(always)]

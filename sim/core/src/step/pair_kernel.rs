@@ -8,7 +8,7 @@
 //! number of threads.
 
 use super::forces::{ascending_union, Forces};
-use crate::domain::PeriodicBox;
+use crate::domain::{Images2, PeriodicBox};
 use crate::effects::{CohesionLaw, NormalLaw, PairGeom, Resolved, TangentialLaw, TorquePair};
 use crate::neighbours::{VerletList, SWAPPED};
 use crate::par::{light_parts, Team};
@@ -208,7 +208,8 @@ struct Near {
     q: u32,
     /// Index of its history among the chunk's pairs touching at the last evaluation.
     at: u32,
-    /// Nearest-image separation r = x_i − x_j [m] and the streaming jump of that image.
+    /// Nearest-image separation r = x_i − x_j [m] and the streaming jump of that image (copied
+    /// from the block's images for the near ones only).
     sep: Vec3,
     jump: f64,
     /// |r| and 1/|r|, filled for the near pairs of a block before their forces.
@@ -587,15 +588,15 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         }
     }
 
-    /// Whether the pair (i, j) at separation `sep` may be within the interaction range.
+    /// Whether the pair (i, j) at squared distance `r2` may be within the interaction range.
     /// Listed pairs beyond it (most of them in a dilute gas, half in a dense one) exert nothing:
     /// decided on the squared distance, without the sqrt and the divisions of the geometry. The
     /// margin leaves every pair within rounding of the range to the exact tests of
     /// [`Self::pair`], so the forces are bit for bit those of the full path.
     #[inline(always)]
-    fn within_reach(&self, p: &Particles, i: usize, j: usize, sep: &Vec3) -> bool {
+    fn within_reach(&self, p: &Particles, i: usize, j: usize, r2: f64) -> bool {
         let lim = (p.radius[i] + p.radius[j] + self.list.reach) * (1.0 + 1e-9);
-        sep.norm_squared() <= lim * lim
+        r2 <= lim * lim
     }
 
     /// The forces of the pair (i, j) at the nearest-image separation `sep` (with the streaming
@@ -773,20 +774,32 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             lim * lim
         });
         let mut ended = 0usize;
+        let mut images = [Images2::default(); NEAR_BLOCK / 2];
         for b0 in (0..qb - qa).step_by(NEAR_BLOCK) {
             let b1 = (b0 + NEAR_BLOCK).min(qb - qa);
             let mut nb = 0usize;
+            // The images two pairs at a time (the odd last one in both lanes), in a loop of
+            // their own: no iteration waits for the last one's verdict.
+            for (m, k) in (b0..b1).step_by(2).enumerate() {
+                let k1 = (k + 1).min(b1 - 1);
+                let (i0, j0) = (pis[k] as usize, pjs[k] as usize);
+                let (i1, j1) = (pis[k1] as usize, pjs[k1] as usize);
+                images[m] = domain.min_image_jump2([pos[i0], pos[i1]], [pos[j0], pos[j1]]);
+            }
+            // Every pair's slot is written and kept when it is near: two indices; the near
+            // ones' separations, |r| and 1/|r| are filled after.
             for k in b0..b1 {
-                let (i, j) = (pis[k] as usize, pjs[k] as usize);
-                let (sep, jump) = domain.min_image_jump(pos[i] - pos[j]);
+                let (im, lane) = (&images[(k - b0) / 2], (k - b0) % 2);
                 let was = was_at[k];
                 let close = match alike {
-                    Some(lim2) => sep.norm_squared() <= lim2,
-                    None => self.within_reach(p, i, j, &sep),
+                    Some(lim2) => im.r2[lane] <= lim2,
+                    None => {
+                        let (i, j) = (pis[k] as usize, pjs[k] as usize);
+                        self.within_reach(p, i, j, im.r2[lane])
+                    }
                 };
-                // Field by field: |r| and 1/|r| are filled for the near ones only.
                 let e = &mut near[nb];
-                (e.q, e.at, e.sep, e.jump) = ((qa + k) as u32, at, sep, jump);
+                (e.q, e.at) = ((qa + k) as u32, at);
                 nb += close as usize;
                 at += was as u32;
                 ended += (was && !close) as usize;
@@ -809,6 +822,9 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             // enough that several are in flight at once, where in the force loop each waited
             // for the last.
             for e in &mut near[..nb] {
+                let k = e.q as usize - qa - b0;
+                let im = &images[k / 2];
+                (e.sep, e.jump) = (im.sep[k % 2], im.jump[k % 2]);
                 e.dist = e.sep.norm();
                 e.inv = 1.0 / e.dist;
             }
