@@ -717,6 +717,39 @@ mod tests {
         }
     }
 
+    /// One step's skin test by the drift bound (`lists.0`, told `step_bound` except at step 0,
+    /// before its first build) and by a scan (`lists.1`): both must decide alike, and a kept
+    /// list must hold every pair in range. Whether they rebuilt.
+    fn bound_and_scan(
+        lists: (&mut VerletList, &mut VerletList),
+        (pos, radius): (&[Vec3], &[f64]),
+        domain: &PeriodicBox,
+        reach: f64,
+        step: usize,
+        step_bound: f64,
+    ) -> bool {
+        let (bounded, scanned) = lists;
+        if step > 0 {
+            bounded.drifted(step_bound);
+        }
+        let a = bounded.needs_rebuild(&Team::default(), pos, domain);
+        let b = scanned.needs_rebuild(&Team::default(), pos, domain);
+        assert_eq!(a, b, "step {step}: bound says {a}, scan says {b}");
+        if a {
+            plain(bounded, pos, radius, domain);
+            plain(scanned, pos, radius, domain);
+            return true;
+        }
+        let listed: std::collections::HashSet<(u32, u32)> = bounded.pairs().collect();
+        for (i, j) in brute(pos, radius, domain, reach) {
+            assert!(
+                listed.contains(&(i, j)),
+                "step {step}: ({i}, {j}) not listed"
+            );
+        }
+        false
+    }
+
     #[test]
     fn the_drift_bound_rebuilds_at_the_same_steps_as_the_scan_and_scans_less() {
         // A gas whose velocities change now and then (collisions), drifted in a periodic box:
@@ -746,30 +779,9 @@ mod tests {
                 *x += *v * dt;
                 domain.wrap(x);
             }
-            if step > 0 {
-                bounded.drifted(fastest * dt);
-            }
-            let a = bounded.needs_rebuild(&Team::default(), &pos, &domain);
-            let b = scanned.needs_rebuild(&Team::default(), &pos, &domain);
-            assert_eq!(a, b, "step {step}: bound says {a}, scan says {b}");
-            if a {
-                plain(&mut bounded, &pos, &radius, &domain);
-                plain(&mut scanned, &pos, &radius, &domain);
-                rebuilds += 1;
-                continue;
-            }
-            let listed: std::collections::HashSet<(u32, u32)> = bounded
-                .pi
-                .iter()
-                .copied()
-                .zip(bounded.pj.iter().copied())
-                .collect();
-            for (i, j) in brute(&pos, &radius, &domain, reach) {
-                assert!(
-                    listed.contains(&(i, j)),
-                    "step {step}: ({i}, {j}) not listed"
-                );
-            }
+            let lists = (&mut bounded, &mut scanned);
+            rebuilds +=
+                bound_and_scan(lists, (&pos, &radius), &domain, reach, step, fastest * dt) as usize;
         }
         println!(
             "{rebuilds} rebuilds; scans: {} with the bound, {} without, in 3000 steps",
@@ -799,7 +811,7 @@ mod tests {
             .map(|_| Vec3::new(rnd() * l, rnd() * l, rnd() * l))
             .collect();
         let radius = vec![0.25; n];
-        let mut peculiar =
+        let peculiar =
             |rnd: &mut dyn FnMut() -> f64| Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 1.5;
         let mut vel: Vec<Vec3> = pos
             .iter()
@@ -820,25 +832,9 @@ mod tests {
                 *x += *v * dt;
                 crossings += (domain.wrap_moving(x, v) != 0.0) as usize;
             }
-            if step > 0 {
-                bounded.drifted(fastest * dt);
-            }
-            let a = bounded.needs_rebuild(&Team::default(), &pos, &domain);
-            let b = scanned.needs_rebuild(&Team::default(), &pos, &domain);
-            assert_eq!(a, b, "step {step}: bound says {a}, scan says {b}");
-            if a {
-                plain(&mut bounded, &pos, &radius, &domain);
-                plain(&mut scanned, &pos, &radius, &domain);
-                rebuilds += 1;
-                continue;
-            }
-            let listed: std::collections::HashSet<(u32, u32)> = bounded.pairs().collect();
-            for (i, j) in brute(&pos, &radius, &domain, reach) {
-                assert!(
-                    listed.contains(&(i, j)),
-                    "step {step}: ({i}, {j}) not listed"
-                );
-            }
+            let lists = (&mut bounded, &mut scanned);
+            rebuilds +=
+                bound_and_scan(lists, (&pos, &radius), &domain, reach, step, fastest * dt) as usize;
         }
         println!(
             "{rebuilds} rebuilds, {crossings} crossings; scans: {} with the bound, {} without",
