@@ -84,8 +84,8 @@ impl PeriodicBox {
     /// Nearest periodic image of a separation vector.
     ///
     /// Branch-free: in a dense packing whether a listed pair crosses a side is close to a coin
-    /// toss, and the conditional shifts it replaced cost the pair loop's first pass more in
-    /// mispredictions than the arithmetic. Separations of wrapped positions are within one box
+    /// toss, and the conditional shifts it replaced made the pair loop's first pass slower
+    /// (Performance in the README). Separations of wrapped positions are within one box
     /// length, where d − k L with k = ±1 or 0 is exactly the one subtraction of a conditional
     /// shift; an exact tie at half a box may go to either image.
     #[inline(always)]
@@ -223,6 +223,50 @@ impl PeriodicBox {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The two-lane images are those of one call per pair, bit for bit, in a plain and in a
+    /// sheared box, for separations of wrapped positions and beyond a box length; and the
+    /// branch-free image is the one conditional shift of wrapped positions.
+    #[test]
+    fn two_lane_images_are_the_single_ones() {
+        let mut rng = crate::rng::Rng::new(17);
+        for rate in [0.0, 0.7] {
+            let mut b = PeriodicBox::sheared(Vec3::new(10.0, 8.0, 6.0), rate).unwrap();
+            b.set_time(2.3);
+            let l = b.lengths();
+            for _ in 0..10_000 {
+                let scale = if rng.uniform() < 0.9 { 1.0 } else { 3.0 };
+                let mut at = |scale: f64| {
+                    Vec3::new(l.x, l.y, l.z).component_mul(&Vec3::new(
+                        rng.uniform() * scale,
+                        rng.uniform() * scale,
+                        rng.uniform() * scale,
+                    ))
+                };
+                let (a, c) = ([at(scale), at(1.0)], [at(1.0), at(scale)]);
+                let two = b.min_image_jump2(a, c);
+                for k in 0..2 {
+                    let (sep, jump) = b.min_image_jump(a[k] - c[k]);
+                    assert_eq!((two.sep[k], two.jump[k]), (sep, jump));
+                    assert_eq!(two.r2[k], sep.norm_squared());
+                }
+                if rate == 0.0 && scale == 1.0 {
+                    let d = a[0] - c[0];
+                    let shift = |v: f64, l: f64| {
+                        if v > 0.5 * l {
+                            v - l
+                        } else if v < -0.5 * l {
+                            v + l
+                        } else {
+                            v
+                        }
+                    };
+                    let want = Vec3::new(shift(d.x, l.x), shift(d.y, l.y), shift(d.z, l.z));
+                    assert_eq!(b.min_image(d), want);
+                }
+            }
+        }
+    }
 
     #[test]
     fn min_image_and_wrap() {
