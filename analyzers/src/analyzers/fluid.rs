@@ -10,6 +10,7 @@
 
 use crate::analyzer::{Analyzer, AnalyzerError, FrameCtx, Output, RunInfo};
 use crate::table::Table;
+use grains_core::state::sphere_inertia;
 use grains_stream::schema::frame_hydro::FrameHydro;
 
 /// The fluid analyzer.
@@ -112,7 +113,7 @@ fn kinetic(ctx: &FrameCtx<'_>) -> f64 {
         .zip(&f.radius)
         .map(|((v, w), r)| {
             let m = m0 * (r / r0).powi(3);
-            0.5 * m * v.norm_squared() + 0.5 * 0.4 * m * r * r * w.norm_squared()
+            0.5 * m * v.norm_squared() + 0.5 * sphere_inertia(m, *r) * w.norm_squared()
         })
         .sum()
 }

@@ -34,7 +34,13 @@ pub struct Particles {
 /// the column 8 of the 300 bytes a particle may take.
 #[inline(always)]
 pub fn inverse_inertia(m: f64, r: f64) -> f64 {
-    1.0 / (0.4 * m * r * r)
+    1.0 / sphere_inertia(m, r)
+}
+
+/// Moment of inertia of a solid sphere of mass `m` and radius `r`, I = (2/5) m R² [kg m²].
+#[inline(always)]
+pub fn sphere_inertia(m: f64, r: f64) -> f64 {
+    0.4 * m * r * r
 }
 
 /// Granular temperature of equal-mass particles, Σ|v − ū|²/(3N) [m²/s²] (ch3 §4 item 1): what a
