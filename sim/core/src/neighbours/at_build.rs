@@ -72,8 +72,9 @@ impl AtBuild {
                 // across the sliding boundary, x shifted by the offset as a crossing
                 // particle's is; otherwise the scan's nearest image of x − x̃ would carry the
                 // offset (0 without shear: x unchanged).
-                let wraps = ((p.y * per[1]).round() as i64).div_euclid(1 << 16);
-                [k(p.x - wraps as f64 * offset, 0), k(p.y, 1), k(p.z, 2)]
+                let ky = (p.y * per[1]).round() as i64;
+                let wraps = ky.div_euclid(1 << 16);
+                [k(p.x - wraps as f64 * offset, 0), ky as u16, k(p.z, 2)]
             }));
             *self = Self::Fixed { x, step };
             fixed

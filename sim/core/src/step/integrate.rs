@@ -159,10 +159,11 @@ fn union<'a>(a: &'a Forces, b: &'a Forces) -> Option<impl Iterator<Item = usize>
 /// again for this step), [`Owed::Correction`] that of [`correct_kick`] (v + (F − F_old)/m Δt/2).
 ///
 /// Returns the kinetic energy those jumps added [J] when `count` asks for it (summed in index
-/// order, so sequential; 0 otherwise), the largest |v| Δt of the pass [m] (|v'| Δt, peculiar, in
-/// a sheared box), the bound on this step's displacement that spares the neighbour list its scan (a maximum, so the same for any
-/// thread count), and whether every velocity it wrote is finite (the guard's non-finite
-/// check, read off the pass that touches them anyway; x + v Δt stays finite while v does).
+/// order, so sequential; 0 otherwise), the largest |v| Δt of the pass [m] (|v'| Δt, peculiar,
+/// in a sheared box), the bound on this step's displacement that spares the neighbour list its
+/// scan (a maximum, so the same for any thread count), and whether every velocity it wrote is
+/// finite (the guard's non-finite check, read off the pass that touches them anyway; x + v Δt
+/// stays finite while v does).
 pub(super) fn kick_drift(
     team: &Team,
     p: &mut Particles,

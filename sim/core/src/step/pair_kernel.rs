@@ -595,8 +595,14 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
     /// [`Self::pair`], so the forces are bit for bit those of the full path.
     #[inline(always)]
     fn within_reach(&self, p: &Particles, i: usize, j: usize, r2: f64) -> bool {
-        let lim = (p.radius[i] + p.radius[j] + self.list.reach) * (1.0 + 1e-9);
-        r2 <= lim * lim
+        r2 <= self.reach_squared(p.radius[i] + p.radius[j])
+    }
+
+    /// The squared range of [`Self::within_reach`] for spheres of radii summing to `l_ref`.
+    #[inline(always)]
+    fn reach_squared(&self, l_ref: f64) -> f64 {
+        let lim = (l_ref + self.list.reach) * (1.0 + 1e-9);
+        lim * lim
     }
 
     /// The forces of the pair (i, j) at the nearest-image separation `sep` (with the streaming
@@ -769,10 +775,7 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
         // all alike (a radius pair per pair otherwise).
         let (domain, pos) = (*st.domain, &p.pos[..]);
         let (pis, pjs, was_at) = (&l.pi[qa..qb], &l.pj[qa..qb], &self.touching[qa..qb]);
-        let alike = l.uniform_radius.map(|r| {
-            let lim = (r + r + l.reach) * (1.0 + 1e-9);
-            lim * lim
-        });
+        let alike = l.uniform_radius.map(|r| self.reach_squared(r + r));
         let mut ended = 0usize;
         let mut images = [Images2::default(); NEAR_BLOCK / 2];
         for b0 in (0..qb - qa).step_by(NEAR_BLOCK) {
@@ -807,9 +810,8 @@ impl<N: NormalLaw, C: CohesionLaw, T: TangentialLaw> Pair<N, C, T> {
             s.now[b0..b1].fill(false);
             if keep {
                 for k in b0..b1 {
-                    let (i, j) = (pis[k] as usize, pjs[k] as usize);
-                    let (sep, jump) = domain.min_image_jump(pos[i] - pos[j]);
-                    let r = PairResult::<T::Torque>::apart(sep, jump);
+                    let (im, lane) = (&images[(k - b0) / 2], (k - b0) % 2);
+                    let r = PairResult::<T::Torque>::apart(im.sep[lane], im.jump[lane]);
                     if !s.diag.is_empty() {
                         s.diag[k] = r.diag();
                     }
