@@ -437,6 +437,7 @@ fn frame_stress(b: &Built, tangential0: f64) -> Option<FrameStress> {
             friction: -c.tangential_work - (e.tangential - tangential0),
             heating: c.heating,
         },
+        impulse: c.stress_impulse,
     })
 }
 

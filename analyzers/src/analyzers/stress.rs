@@ -14,7 +14,12 @@
 //! frame, with H the viscous heating ∫ τ_yx γ̇ V dt the step integrates and D the dashpot and
 //! frictional dissipation (integration error only), and `mean_flow_work` = ΔW − ΔH, the part of
 //! the boundary work that went into the energy of the mean flow and its correlation with the
-//! fluctuations (bounded: W − D over a window differs from ΔK' + ΔU by it).
+//! fluctuations (bounded: W − D over a window differs from ΔK' + ΔU by it). From the stress
+//! impulse ∫ P_ab dt the step sums at every step: `P_interval`, `tau_interval` and
+//! `mu_interval`, the time averages over every step since the last frame (the frames' own
+//! values sample single states, whose stress in a stiff cohesive packing swings by several times
+//! its mean), and the cumulative `P_impulse` and `tau_impulse`, whose differences over a window
+//! give its exact time average.
 //! With the contact list in the frames (`[output] forces`), also `analysis/stress/atom`: the
 //! per-particle virial by kind ([`per_particle_virial`]).
 
@@ -54,7 +59,7 @@ pub struct Stress {
     diameter: f64,
     rho: f64,
     well: f64,
-    last: Option<(f64, FrameEnergy)>,
+    last: Option<(f64, FrameEnergy, Tensor)>,
     first: Option<FrameEnergy>,
     summary: Option<String>,
 }
@@ -139,14 +144,28 @@ impl Analyzer for Stress {
         let bagnold = self.rho * (self.diameter * self.rate).powi(2);
         let e = fs.energy;
         let t = ctx.header.time;
-        let (diss_rate, work_rate) = match self.last {
-            Some((t0, e0)) if t > t0 => (
-                (e.dashpot + e.friction - e0.dashpot - e0.friction) / (t - t0),
-                (e.shear_work - e0.shear_work) / (t - t0),
-            ),
-            _ => (f64::NAN, f64::NAN),
+        let impulse = scalars(&fs.impulse);
+        let (diss_rate, work_rate, interval) = match self.last {
+            Some((t0, e0, i0)) if t > t0 => {
+                let i0 = scalars(&i0);
+                (
+                    (e.dashpot + e.friction - e0.dashpot - e0.friction) / (t - t0),
+                    (e.shear_work - e0.shear_work) / (t - t0),
+                    (
+                        (impulse.p - i0.p) / (t - t0),
+                        (impulse.tau - i0.tau) / (t - t0),
+                    ),
+                )
+            }
+            _ => (f64::NAN, f64::NAN, (f64::NAN, f64::NAN)),
         };
-        self.last = Some((t, e));
+        self.last = Some((t, e, fs.impulse));
+        // µ of the interval's mean stresses; NaN where the mean pressure is not positive.
+        let mu_interval = if interval.0 > 0.0 {
+            interval.1 / interval.0
+        } else {
+            f64::NAN
+        };
         let e0 = *self.first.get_or_insert(e);
         let fluctuation = |e: &FrameEnergy| e.kinetic_peculiar + e.elastic + e.cohesive;
         let residual = (e.heating - e0.heating)
@@ -170,7 +189,12 @@ impl Analyzer for Stress {
             .f64("I", vec![inertial])
             .f64("sigma_star", vec![sigma_star])
             .f64("tau_bagnold", vec![total.tau / bagnold])
-            .f64("P_bagnold", vec![total.p / bagnold]);
+            .f64("P_bagnold", vec![total.p / bagnold])
+            .f64("P_interval", vec![interval.0])
+            .f64("tau_interval", vec![interval.1])
+            .f64("mu_interval", vec![mu_interval])
+            .f64("P_impulse", vec![impulse.p])
+            .f64("tau_impulse", vec![impulse.tau]);
         for (name, part) in parts(&fs.stress) {
             let s = scalars(part);
             table = table

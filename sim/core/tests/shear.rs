@@ -196,6 +196,59 @@ cutoff = 10.0
 }
 
 #[test]
+fn the_stress_impulse_sums_the_stress_of_every_step() {
+    // A cohesive frictional packing melting under shear: every part of the stress is at work.
+    // The impulse counted inside the step equals the stress the step publishes after each step
+    // times Δt, summed; frames far apart see only their own states.
+    let extra = r#"
+[effects.friction]
+model = "tangential_spring"
+mu = 0.5
+[effects.cohesion]
+model = "vdw_well"
+well = "offset"
+ha0 = 1.0
+d0_ratio = 100.0
+cutoff = 10.0
+"#;
+    let text = scene(500, 0.55, 1.0, 0.5, extra);
+    let mut b = Scene::parse("impulse.toml", &text)
+        .unwrap()
+        .build()
+        .unwrap();
+    let dt = b.stepper.dt;
+    let mut summed = [[0.0f64; 3]; 3];
+    let (mut p_min, mut p_max) = (f64::INFINITY, f64::NEG_INFINITY);
+    for _ in 0..b.steps {
+        b.stepper.step(&mut b.world, &mut ()).unwrap();
+        let s = b.stepper.stress(&b.world).unwrap().total();
+        for a in 0..3 {
+            for c in 0..3 {
+                summed[a][c] += s[a][c] * dt;
+            }
+        }
+        let p = (s[0][0] + s[1][1] + s[2][2]) / 3.0;
+        (p_min, p_max) = (p_min.min(p), p_max.max(p));
+    }
+    let counted = b.stepper.counters().unwrap().stress_impulse;
+    let scale = summed.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    let worst = (0..9).fold(0.0f64, |m, k| {
+        let (a, c) = (k / 3, k % 3);
+        m.max((counted[a][c] - summed[a][c]).abs())
+    });
+    println!(
+        "{} steps: impulse xy {:.6e} vs summed {:.6e}, largest difference {:.2e} of the largest \
+         component; P ranged {p_min:.3e} .. {p_max:.3e}",
+        b.steps,
+        counted[0][1],
+        summed[0][1],
+        worst / scale
+    );
+    assert!(scale > 0.0 && p_max > p_min);
+    assert!(worst <= 1e-10 * scale, "impulse differs by {worst:e}");
+}
+
+#[test]
 fn the_peculiar_energy_budget_closes_with_the_viscous_heating_in_an_agitated_flow() {
     // Smooth, elastic-ish and moderately dense: the kinetic stress carries a large part of τ,
     // and particles cross the sliding boundary often.

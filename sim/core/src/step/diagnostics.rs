@@ -14,6 +14,11 @@
 //! - dashpot dissipation: −Σ b v_n² Δt ≥ 0;
 //! - tangential work: Σ F_t·v_t Δt; frictional dissipation is its negative minus the energy
 //!   stored in the tangential springs now;
+//! - stress impulse: ∫ P_ab dt, the full stress tensor (kinetic and pair parts, as [`stress`]
+//!   gives it) summed over every step, so that its difference between two frames over their
+//!   time apart is the time average of the stress at every step between them. In a stiff
+//!   cohesive packing the stress of one state swings by several times its mean (elastic waves
+//!   cross the box in a few hundred steps), and frames far apart cannot average that out;
 //! - viscous heating: Σ τ_yx γ̇ V Δt, the work of the mean shear on the fluctuations (ch4 §1.5).
 //!   With c = v − γ̇ (y − L_y/2) x̂ the peculiar velocity, d/dt (Σ ½ m c² + U) =
 //!   −γ̇ [Σ m c_x c_y + Σ_pairs r_y F_x] − D: this closes the budget of the peculiar energy, while
@@ -78,6 +83,8 @@ pub struct EnergyCounters {
     pub tangential_work: f64,
     /// Viscous heating ∫ τ_yx γ̇ V dt: the work of the mean shear on the peculiar motion.
     pub heating: f64,
+    /// Stress impulse ∫ P_ab dt [Pa s]: the full stress (kinetic and pair parts) of every step.
+    pub stress_impulse: Tensor,
 }
 
 /// One interacting pair of the last evaluation: the forces on `i` due to `j` by kind [N] (the
@@ -144,39 +151,48 @@ pub fn stress(p: &Particles, domain: &PeriodicBox, diag: &[PairDiag]) -> StressP
 }
 
 impl EnergyCounters {
-    /// Adds one step of length `dt` with the per-pair diagnostics of its force evaluation.
-    /// `rate` is the shear rate γ̇: the pair part −γ̇ Σ r_y F_x Δt of the viscous heating is summed
-    /// in the same pass ([`Self::add_heating`] adds the kinetic part).
-    pub fn add_pairs(&mut self, diag: &[PairDiag], dt: f64, rate: f64) {
+    /// Adds one step of length `dt` with the per-pair diagnostics of its force evaluation in
+    /// `domain`: the pair part −γ̇ Σ r_y F_x Δt of the viscous heating and the pair part
+    /// (1/V) Σ r ⊗ F Δt of the stress impulse are summed in the same pass
+    /// ([`Self::add_heating`] adds the kinetic parts).
+    pub fn add_pairs(&mut self, diag: &[PairDiag], dt: f64, domain: &PeriodicBox) {
         let (mut w, mut d, mut t, mut yx) = (0.0, 0.0, 0.0, 0.0);
+        let mut virial = [[0.0; 3]; 3];
         for q in diag {
-            let fx = q.f_normal.x + q.f_tangential.x + q.f_cohesion.x;
+            let f = q.f_normal + q.f_tangential + q.f_cohesion;
             if q.jump != 0.0 {
-                w += q.jump * fx;
+                w += q.jump * f.x;
             }
-            yx += q.r.y * fx;
+            yx += q.r.y * f.x;
             d -= q.p_dashpot;
             t += q.p_tangential;
+            outer(&mut virial, &q.r, &f, 1.0);
         }
         self.shear_work += w * dt;
         self.dashpot += d * dt;
         self.tangential_work += t * dt;
-        self.heating -= rate * yx * dt;
+        self.heating -= domain.shear_rate() * yx * dt;
+        self.add_impulse(&virial, dt / domain.volume());
     }
 
-    /// Adds the kinetic part −γ̇ Σ m c_x c_y Δt of one step of viscous heating, with the
-    /// velocities the step ends in (the pair part comes with [`Self::add_pairs`]); 0 without
-    /// shear.
+    /// Adds the kinetic parts of one step, with the velocities the step ends in (the pair parts
+    /// come with [`Self::add_pairs`]): −γ̇ Σ m c_x c_y Δt of the viscous heating (0 without
+    /// shear) and (1/V) Σ m c ⊗ c Δt of the stress impulse.
     pub fn add_heating(&mut self, p: &Particles, domain: &PeriodicBox, dt: f64) {
-        let rate = domain.shear_rate();
-        if rate == 0.0 {
-            return;
-        }
-        let mut yx = 0.0;
+        let mut kinetic = [[0.0; 3]; 3];
         for ((x, v), m) in p.pos.iter().zip(&p.vel).zip(&p.mass) {
             let c = domain.peculiar(x, v);
-            yx += m * c.x * c.y;
+            outer(&mut kinetic, &c, &c, *m);
         }
-        self.heating -= rate * yx * dt;
+        self.heating -= domain.shear_rate() * kinetic[0][1] * dt;
+        self.add_impulse(&kinetic, dt / domain.volume());
+    }
+
+    fn add_impulse(&mut self, t: &Tensor, w: f64) {
+        for (row, add) in self.stress_impulse.iter_mut().zip(t) {
+            for (s, a) in row.iter_mut().zip(add) {
+                *s += a * w;
+            }
+        }
     }
 }

@@ -437,7 +437,7 @@ impl Stepper {
         self.add_body(&world.particles);
         self.add_hydro(&world.particles);
         if let Some(c) = self.counters.as_mut() {
-            c.add_pairs(self.kernel.diagnostics(), dt, world.domain.shear_rate());
+            c.add_pairs(self.kernel.diagnostics(), dt, &world.domain);
             c.shear_work += crossing;
         }
         let t3 = Instant::now();

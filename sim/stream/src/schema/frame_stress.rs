@@ -1,8 +1,9 @@
 //! The step's stress split by kind and its energy counters, carried in the metadata of a
 //! `frame/particles` message when the scene asks for them (`[output] stress`), so they belong to
 //! exactly the state of that frame. Keys: `stress.<part>` = the 9 components xx xy xz yx .. zz
-//! comma-separated [Pa], `energy.<name>` = one value [J]. Floats use the shortest round-trip
-//! form, so a decoded frame has the bits the step had.
+//! comma-separated [Pa], `stress.impulse` = ∫ P_ab dt since the start, the same 9 [Pa s],
+//! `energy.<name>` = one value [J]. Floats use the shortest round-trip form, so a decoded frame
+//! has the bits the step had.
 
 use super::SchemaError;
 use grains_core::step::{StressParts, Tensor};
@@ -39,6 +40,9 @@ pub struct FrameStress {
     pub stress: StressParts,
     /// Energies [J].
     pub energy: FrameEnergy,
+    /// Stress impulse ∫ P_ab dt since the start [Pa s], the full stress of every step (NaN in
+    /// frames recorded before the step published it).
+    pub impulse: Tensor,
 }
 
 const PARTS: [&str; 5] = [
@@ -75,7 +79,8 @@ fn energies(e: &FrameEnergy) -> [(&'static str, f64); 8] {
 impl FrameStress {
     /// Writes the keys into a batch's metadata.
     pub fn to_metadata(&self, m: &mut HashMap<String, String>) {
-        for (name, t) in PARTS.iter().zip(parts(&self.stress)) {
+        let all = PARTS.iter().zip(parts(&self.stress));
+        for (name, t) in all.chain([(&"impulse", &self.impulse)]) {
             let v: Vec<String> = t.iter().flatten().map(|x| format!("{x:?}")).collect();
             m.insert(format!("stress.{name}"), v.join(","));
         }
@@ -93,6 +98,19 @@ impl FrameStress {
             topic: T,
             message: format!("metadata '{k}' is malformed"),
         };
+        let tensor = |key: &str, raw: &str| -> Result<Tensor, SchemaError> {
+            let v: Vec<f64> = raw
+                .split(',')
+                .map(|x| x.parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| bad(key))?;
+            if v.len() != 9 {
+                return Err(bad(key));
+            }
+            Ok(std::array::from_fn(|a| {
+                std::array::from_fn(|b| v[3 * a + b])
+            }))
+        };
         let mut s = StressParts::default();
         let mut slots = [
             &mut s.kinetic,
@@ -103,21 +121,13 @@ impl FrameStress {
         ];
         for (name, t) in PARTS.iter().zip(slots.iter_mut()) {
             let key = format!("stress.{name}");
-            let raw = m.get(&key).ok_or_else(|| bad(&key))?;
-            let v: Vec<f64> = raw
-                .split(',')
-                .map(|x| x.parse::<f64>())
-                .collect::<Result<_, _>>()
-                .map_err(|_| bad(&key))?;
-            if v.len() != 9 {
-                return Err(bad(&key));
-            }
-            for a in 0..3 {
-                for b in 0..3 {
-                    t[a][b] = v[3 * a + b];
-                }
-            }
+            **t = tensor(&key, m.get(&key).ok_or_else(|| bad(&key))?)?;
         }
+        // Recordings made before the impulse existed replay without it.
+        let impulse = match m.get("stress.impulse") {
+            None => [[f64::NAN; 3]; 3],
+            Some(raw) => tensor("stress.impulse", raw)?,
+        };
         let get = |k: &str| -> Result<f64, SchemaError> {
             let key = format!("energy.{k}");
             m.get(&key)
@@ -138,7 +148,11 @@ impl FrameStress {
                 Some(_) => get("heating")?,
             },
         };
-        Ok(Some(Self { stress: s, energy }))
+        Ok(Some(Self {
+            stress: s,
+            energy,
+            impulse,
+        }))
     }
 }
 
@@ -152,15 +166,19 @@ mod tests {
         f.stress.normal[0][1] = -0.1 / 3.0;
         f.stress.cohesion_gap[2][2] = 1e-300;
         f.energy.shear_work = std::f64::consts::PI;
+        f.impulse[1][0] = -2.0 / 7.0;
         let mut m = HashMap::new();
         f.to_metadata(&mut m);
         assert_eq!(FrameStress::from_metadata(&m).unwrap(), Some(f));
         assert_eq!(FrameStress::from_metadata(&HashMap::new()).unwrap(), None);
         let mut old = m.clone();
         old.remove("energy.heating");
+        old.remove("stress.impulse");
         let back = FrameStress::from_metadata(&old).unwrap().unwrap();
         assert!(back.energy.heating.is_nan());
+        assert!(back.impulse.iter().flatten().all(|x| x.is_nan()));
         assert_eq!(back.energy.shear_work, f.energy.shear_work);
+        assert_eq!(back.stress, f.stress);
         m.insert("stress.normal".into(), "1,2".into());
         assert!(FrameStress::from_metadata(&m).is_err());
     }
