@@ -22,6 +22,14 @@ pub const SCENES: &[(&str, &str)] = &[
     ),
     ("shear-smooth", include_str!("../scenes/shear-smooth.toml")),
     (
+        "shear-smooth-stiff",
+        include_str!("../scenes/shear-smooth-stiff.toml"),
+    ),
+    (
+        "shear-frictional-stiff",
+        include_str!("../scenes/shear-frictional-stiff.toml"),
+    ),
+    (
         "shear-bagnold",
         include_str!("../scenes/shear-bagnold.toml"),
     ),
