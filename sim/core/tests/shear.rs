@@ -32,6 +32,20 @@ stress = true
     )
 }
 
+/// Friction and cohesion for [`scene`]'s `extra`: every part of the stress and every counter at
+/// work.
+const FRICTIONAL_COHESIVE: &str = r#"
+[effects.friction]
+model = "tangential_spring"
+mu = 0.5
+[effects.cohesion]
+model = "vdw_well"
+well = "offset"
+ha0 = 1.0
+d0_ratio = 100.0
+cutoff = 10.0
+"#;
+
 fn peculiar_momentum(w: &World) -> Vec3 {
     let p = &w.particles;
     p.pos
@@ -130,18 +144,7 @@ fn dense_shear_conserves_peculiar_momentum_and_every_particle_over_strain_100() 
 
 #[test]
 fn energy_counters_close_the_budget_with_friction_and_cohesion() {
-    let extra = r#"
-[effects.friction]
-model = "tangential_spring"
-mu = 0.5
-[effects.cohesion]
-model = "vdw_well"
-well = "offset"
-ha0 = 1.0
-d0_ratio = 100.0
-cutoff = 10.0
-"#;
-    let text = scene(500, 0.5, 1.0, 4.0, extra);
+    let text = scene(500, 0.5, 1.0, 4.0, FRICTIONAL_COHESIVE);
     let mut b = Scene::parse("budget.toml", &text).unwrap().build().unwrap();
     b.stepper.ensure_primed(&b.world);
     let e0 = b.stepper.energy(&b.world);
@@ -200,18 +203,7 @@ fn the_stress_impulse_sums_the_stress_of_every_step() {
     // A cohesive frictional packing melting under shear: every part of the stress is at work.
     // The impulse counted inside the step equals the stress the step publishes after each step
     // times Δt, summed; frames far apart see only their own states.
-    let extra = r#"
-[effects.friction]
-model = "tangential_spring"
-mu = 0.5
-[effects.cohesion]
-model = "vdw_well"
-well = "offset"
-ha0 = 1.0
-d0_ratio = 100.0
-cutoff = 10.0
-"#;
-    let text = scene(500, 0.55, 1.0, 0.5, extra);
+    let text = scene(500, 0.55, 1.0, 0.5, FRICTIONAL_COHESIVE);
     let mut b = Scene::parse("impulse.toml", &text)
         .unwrap()
         .build()
