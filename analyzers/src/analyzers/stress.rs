@@ -17,9 +17,9 @@
 //! fluctuations (bounded: W − D over a window differs from ΔK' + ΔU by it). From the stress
 //! impulse ∫ P_ab dt the step sums at every step: `P_interval`, `tau_interval` and
 //! `mu_interval`, the time averages over every step since the last frame (the frames' own
-//! values sample single states, whose stress in a stiff cohesive packing swings by several times
-//! its mean), and the cumulative `P_impulse` and `tau_impulse`, whose differences over a window
-//! give its exact time average.
+//! values sample single states, whose stress in a stiff cohesive packing swings by up to tens
+//! of times its mean), and the cumulative `P_impulse` and `tau_impulse`, whose differences over
+//! a window give its exact time average.
 //! With the contact list in the frames (`[output] forces`), also `analysis/stress/atom`: the
 //! per-particle virial by kind ([`per_particle_virial`]).
 

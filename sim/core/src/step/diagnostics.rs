@@ -17,8 +17,8 @@
 //! - stress impulse: ∫ P_ab dt, the full stress tensor (kinetic and pair parts, as [`stress`]
 //!   gives it) summed over every step, so that its difference between two frames over their
 //!   time apart is the time average of the stress at every step between them. In a stiff
-//!   cohesive packing the stress of one state swings by several times its mean (elastic waves
-//!   cross the box in a few hundred steps), and frames far apart cannot average that out;
+//!   cohesive packing the stress of one state swings by up to tens of times its mean (elastic
+//!   waves cross the box in a few hundred steps), and frames far apart cannot average that out;
 //! - viscous heating: Σ τ_yx γ̇ V Δt, the work of the mean shear on the fluctuations (ch4 §1.5).
 //!   With c = v − γ̇ (y − L_y/2) x̂ the peculiar velocity, d/dt (Σ ½ m c² + U) =
 //!   −γ̇ [Σ m c_x c_y + Σ_pairs r_y F_x] − D: this closes the budget of the peculiar energy, while
