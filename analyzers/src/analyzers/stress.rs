@@ -16,7 +16,8 @@
 //! the boundary work that went into the energy of the mean flow and its correlation with the
 //! fluctuations (bounded: W − D over a window differs from ΔK' + ΔU by it). From the stress
 //! impulse ∫ P_ab dt the step sums at every step: `P_interval`, `tau_interval` and
-//! `mu_interval`, the time averages over every step since the last frame (the frames' own
+//! `mu_interval` (and `sigma_star_interval`, `tau_bagnold_interval`, `P_bagnold_interval`),
+//! the time averages over every step since the last frame (the frames' own
 //! values sample single states, whose stress in a stiff cohesive packing swings by up to tens
 //! of times its mean), and the cumulative `P_impulse` and `tau_impulse`, whose differences over
 //! a window give its exact time average.
@@ -135,11 +136,14 @@ impl Analyzer for Stress {
         } else {
             f64::NAN
         };
-        let sigma_star = if self.well > 0.0 {
-            total.tau * self.diameter.powi(3) / self.well
-        } else {
-            f64::NAN
+        let scaled = |tau: f64, well: f64| {
+            if well > 0.0 {
+                tau * self.diameter.powi(3) / well
+            } else {
+                f64::NAN
+            }
         };
+        let sigma_star = scaled(total.tau, self.well);
         // Bagnold's stress scale ρ D² γ̇² (ch4 App. H: the inertial regime's τ and P ∝ γ̇²).
         let bagnold = self.rho * (self.diameter * self.rate).powi(2);
         let e = fs.energy;
@@ -193,6 +197,9 @@ impl Analyzer for Stress {
             .f64("P_interval", vec![interval.0])
             .f64("tau_interval", vec![interval.1])
             .f64("mu_interval", vec![mu_interval])
+            .f64("sigma_star_interval", vec![scaled(interval.1, self.well)])
+            .f64("tau_bagnold_interval", vec![interval.1 / bagnold])
+            .f64("P_bagnold_interval", vec![interval.0 / bagnold])
             .f64("P_impulse", vec![impulse.p])
             .f64("tau_impulse", vec![impulse.tau]);
         for (name, part) in parts(&fs.stress) {

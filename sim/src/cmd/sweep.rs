@@ -197,6 +197,22 @@ const AVERAGED: [(&str, &str); 13] = [
     ("stress", "P_bagnold"),
     ("anisotropy", "u21_over_u00"),
 ];
+/// The stress columns for which the `stress` analyzer also gives every-step means between
+/// frames (from the step's stress impulse); the sweep averages those where the tables have
+/// them: a frame's own value is one state's, which in a stiff cohesive packing swings by tens of
+/// times the mean. Tables from before the impulse fall back to the frames' values.
+const INTERVAL: [&str; 5] = ["sigma_star", "mu", "P", "tau_bagnold", "P_bagnold"];
+
+/// The every-step means of column `c` between frames, when `c` has them and the table holds
+/// any finite one.
+fn averaged_column(t: &HashMap<String, Vec<f64>>, c: &str) -> Option<Vec<f64>> {
+    if !INTERVAL.contains(&c) {
+        return None;
+    }
+    let x = t.get(&format!("{c}_interval"))?;
+    x.iter().any(|v| v.is_finite()).then(|| x.clone())
+}
+
 /// The analyzers every point runs with.
 const ANALYZERS: &str = "stress,temperature,clusters,anisotropy";
 /// Index of ⟨ξ_y⟩ in [`AVERAGED`].
@@ -224,7 +240,7 @@ fn collect(tables_dir: &std::path::Path, run_id: &str, value: f64) -> anyhow::Re
     let start = from.unwrap_or(t_scaled.len() / 2);
     let mut cols = Vec::new();
     for (table, c) in AVERAGED {
-        let x = get(&tables[table], c)?;
+        let x = averaged_column(&tables[table], c).map_or_else(|| get(&tables[table], c), Ok)?;
         cols.push(block_mean(&x, start));
     }
     Ok(Point {
@@ -738,6 +754,22 @@ mod tests {
         assert!((w - 0.05).abs() < 1e-12 && h.is_nan());
         t.remove("dissipated_friction");
         assert!(budget(&t, 1).0.is_nan());
+    }
+
+    #[test]
+    fn the_stresses_are_averaged_from_the_interval_means_where_the_tables_have_them() {
+        let col = |v: &[f64]| v.to_vec();
+        let mut t: HashMap<String, Vec<f64>> = HashMap::new();
+        t.insert("P".into(), col(&[-9.0, 9.0, -9.0]));
+        t.insert("P_interval".into(), col(&[f64::NAN, 1.0, 2.0]));
+        t.insert("T_scaled_interval".into(), col(&[1.0, 1.0, 1.0]));
+        assert_eq!(averaged_column(&t, "P").unwrap()[1..], [1.0, 2.0]);
+        // Only the stress columns have interval means.
+        assert_eq!(averaged_column(&t, "T_scaled"), None);
+        // Older tables: the frames' own values.
+        assert_eq!(averaged_column(&t, "mu"), None);
+        t.insert("mu_interval".into(), col(&[f64::NAN; 3]));
+        assert_eq!(averaged_column(&t, "mu"), None);
     }
 
     #[test]
