@@ -136,14 +136,14 @@ impl Analyzer for Stress {
         } else {
             f64::NAN
         };
-        let scaled = |tau: f64, well: f64| {
-            if well > 0.0 {
-                tau * self.diameter.powi(3) / well
+        let scaled = |tau: f64| {
+            if self.well > 0.0 {
+                tau * self.diameter.powi(3) / self.well
             } else {
                 f64::NAN
             }
         };
-        let sigma_star = scaled(total.tau, self.well);
+        let sigma_star = scaled(total.tau);
         // Bagnold's stress scale ρ D² γ̇² (ch4 App. H: the inertial regime's τ and P ∝ γ̇²).
         let bagnold = self.rho * (self.diameter * self.rate).powi(2);
         let e = fs.energy;
@@ -197,7 +197,7 @@ impl Analyzer for Stress {
             .f64("P_interval", vec![interval.0])
             .f64("tau_interval", vec![interval.1])
             .f64("mu_interval", vec![mu_interval])
-            .f64("sigma_star_interval", vec![scaled(interval.1, self.well)])
+            .f64("sigma_star_interval", vec![scaled(interval.1)])
             .f64("tau_bagnold_interval", vec![interval.1 / bagnold])
             .f64("P_bagnold_interval", vec![interval.0 / bagnold])
             .f64("P_impulse", vec![impulse.p])
