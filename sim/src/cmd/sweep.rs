@@ -151,6 +151,44 @@ pub(crate) fn block_mean(x: &[f64], from: usize) -> (f64, f64) {
     (mean, (var / nb as f64).sqrt())
 }
 
+/// Ratio of the means of `num` and `den` from index `from` (rows where both are finite), with
+/// its standard error from 5 blocks (the ratio estimator: the spread of the blocks'
+/// a_b − R b_b over the mean of `den`). µ = τ/P taken this way stays finite where the pressure
+/// of some intervals crosses zero, which a mean of each interval's τ/P does not.
+pub(crate) fn block_ratio(num: &[f64], den: &[f64], from: usize) -> (f64, f64) {
+    let pairs: Vec<(f64, f64)> = num
+        .iter()
+        .zip(den)
+        .skip(from)
+        .map(|(&a, &b)| (a, b))
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .collect();
+    if pairs.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let mean = |v: &[(f64, f64)]| {
+        let n = v.len() as f64;
+        let (a, b) = v.iter().fold((0.0, 0.0), |s, p| (s.0 + p.0, s.1 + p.1));
+        (a / n, b / n)
+    };
+    let (a, b) = mean(&pairs);
+    let ratio = a / b;
+    let nb = 5.min(pairs.len());
+    let size = pairs.len() / nb;
+    if nb < 2 || size == 0 {
+        return (ratio, f64::NAN);
+    }
+    let d: Vec<f64> = (0..nb)
+        .map(|k| {
+            let (ab, bb) = mean(&pairs[k * size..(k + 1) * size]);
+            ab - ratio * bb
+        })
+        .collect();
+    let dm = d.iter().sum::<f64>() / nb as f64;
+    let var = d.iter().map(|x| (x - dm).powi(2)).sum::<f64>() / (nb - 1) as f64;
+    (ratio, (var / nb as f64).sqrt() / b.abs())
+}
+
 /// One point of the sweep.
 struct Point {
     value: f64,
@@ -201,7 +239,7 @@ const AVERAGED: [(&str, &str); 13] = [
 /// frames (from the step's stress impulse); the sweep averages those where the tables have
 /// them: a frame's own value is one state's, which in a stiff cohesive packing swings by tens of
 /// times the mean. Tables from before the impulse fall back to the frames' values.
-const INTERVAL: [&str; 5] = ["sigma_star", "mu", "P", "tau_bagnold", "P_bagnold"];
+const INTERVAL: [&str; 5] = ["sigma_star", "tau", "P", "tau_bagnold", "P_bagnold"];
 
 /// The every-step means of column `c` between frames, when `c` has them and the table holds
 /// any finite one.
@@ -240,7 +278,15 @@ fn collect(tables_dir: &std::path::Path, run_id: &str, value: f64) -> anyhow::Re
     let start = from.unwrap_or(t_scaled.len() / 2);
     let mut cols = Vec::new();
     for (table, c) in AVERAGED {
-        let x = averaged_column(&tables[table], c).map_or_else(|| get(&tables[table], c), Ok)?;
+        let t = &tables[table];
+        if c == "mu" {
+            // µ of the window's mean stresses (the interval means where the table has them).
+            let tau = averaged_column(t, "tau").map_or_else(|| get(t, "tau"), Ok)?;
+            let p = averaged_column(t, "P").map_or_else(|| get(t, "P"), Ok)?;
+            cols.push(block_ratio(&tau, &p, start));
+            continue;
+        }
+        let x = averaged_column(t, c).map_or_else(|| get(t, c), Ok)?;
         cols.push(block_mean(&x, start));
     }
     Ok(Point {
@@ -767,9 +813,35 @@ mod tests {
         // Only the stress columns have interval means.
         assert_eq!(averaged_column(&t, "T_scaled"), None);
         // Older tables: the frames' own values.
-        assert_eq!(averaged_column(&t, "mu"), None);
-        t.insert("mu_interval".into(), col(&[f64::NAN; 3]));
-        assert_eq!(averaged_column(&t, "mu"), None);
+        assert_eq!(averaged_column(&t, "tau"), None);
+        t.insert("tau_interval".into(), col(&[f64::NAN; 3]));
+        assert_eq!(averaged_column(&t, "tau"), None);
+    }
+
+    #[test]
+    fn mu_is_the_ratio_of_the_window_means() {
+        // A pressure that crosses zero in some intervals, τ = 0.5 P + 1 everywhere: the mean
+        // of the intervals' τ/P is ruled by the intervals near P = 0, the ratio of the means
+        // is (0.5 ⟨P⟩ + 1)/⟨P⟩.
+        let p: Vec<f64> = (0..100)
+            .map(|i| 4.0 + 5.0 * (0.7 * i as f64).sin())
+            .collect();
+        let tau: Vec<f64> = p.iter().map(|p| 0.5 * p + 1.0).collect();
+        let mut with_nan = p.clone();
+        with_nan[0] = f64::NAN;
+        let (r, se) = block_ratio(&tau, &with_nan, 0);
+        let mp = p[1..].iter().sum::<f64>() / 99.0;
+        assert!((r - (0.5 * mp + 1.0) / mp).abs() < 1e-12, "{r}");
+        assert!(se.is_finite() && se > 0.0 && se < 0.05, "{se}");
+        let (m_of_ratios, _) = block_mean(
+            &tau.iter().zip(&p).map(|(t, p)| t / p).collect::<Vec<_>>(),
+            1,
+        );
+        assert!((m_of_ratios - r).abs() > 0.1, "{m_of_ratios} vs {r}");
+        // Proportional columns: the ratio exactly, no spread.
+        let twice: Vec<f64> = p.iter().map(|p| 2.0 * p).collect();
+        assert_eq!(block_ratio(&twice, &p, 10), (2.0, 0.0));
+        assert!(block_ratio(&[f64::NAN], &[1.0], 0).0.is_nan());
     }
 
     #[test]
