@@ -26,6 +26,10 @@ pub const SCENES: &[(&str, &str)] = &[
         include_str!("../scenes/shear-smooth-stiff.toml"),
     ),
     (
+        "shear-smooth-stiff-rate",
+        include_str!("../scenes/shear-smooth-stiff-rate.toml"),
+    ),
+    (
         "shear-frictional-stiff",
         include_str!("../scenes/shear-frictional-stiff.toml"),
     ),

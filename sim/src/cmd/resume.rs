@@ -31,7 +31,8 @@ pub fn exec(args: ResumeArgs) -> anyhow::Result<ExitCode> {
         }
     };
     let path = format!("{} (scene stored in the checkpoint)", args.from.display());
-    let mut b = match Scene::parse(&path, &cp.scene).and_then(|s| s.build()) {
+    // The checkpoint's state replaces the scene's: no elastic pre-run.
+    let mut b = match Scene::parse(&path, &cp.scene).and_then(|s| s.resolve()) {
         Ok(b) => b,
         Err(e) => {
             eprintln!("error: {e}");

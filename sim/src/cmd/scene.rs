@@ -45,7 +45,8 @@ pub fn exec(args: SceneArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(2));
         }
     };
-    match scene.build() {
+    // The table needs no initial state: no elastic pre-run.
+    match scene.resolve() {
         Ok(b) => {
             println!("scene {} ({}), {} steps", b.name, b.kind, b.steps);
             if let Some(d) = &b.description {

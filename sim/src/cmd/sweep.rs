@@ -463,7 +463,7 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         let text = with_value(&base.path, &base.text, &p.key, v)?;
         let label = format!("{} ({} = {v:.4e})", base.path, p.key);
         let scene = Scene::parse(&label, &text).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let b = scene.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let b = scene.resolve().map_err(|e| anyhow::anyhow!("{e}"))?;
         let diameter = b.table.get("D").or(b.table.get("l_ref")).unwrap_or(1.0);
         let tol_d = b.table.get("d0").map(|d0| d0 / diameter);
         let reference = match without_cohesion(&label, &text)? {
@@ -478,7 +478,7 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
                     None => {
                         let rl = format!("{label}, without [effects.cohesion]");
                         let rs = Scene::parse(&rl, &rt).map_err(|e| anyhow::anyhow!("{e}"))?;
-                        rs.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+                        rs.resolve().map_err(|e| anyhow::anyhow!("{e}"))?;
                         references.push((rt, tol_d, rs));
                         references.len() - 1
                     }

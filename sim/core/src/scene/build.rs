@@ -259,8 +259,22 @@ impl Scene {
         Ok(t)
     }
 
-    /// Resolves every parameter, places the particles and builds the stepper.
+    /// Resolves every parameter, places the particles, runs the elastic pre-run of
+    /// `[initial] equilibrate_collisions` and builds the stepper.
     pub fn build(&self) -> Result<Built, SceneError> {
+        self.build_with(true)
+    }
+
+    /// [`Self::build`] without the elastic pre-run: the same parameters, checks, table and
+    /// stepper, the placed state as it was drawn (`equilibration_collisions` = 0). For what
+    /// needs no initial state: the resolved table (`grains scene`), a sweep's check of its
+    /// points, a state a checkpoint replaces. The pre-run of a full-size cooling scene takes
+    /// tens of seconds.
+    pub fn resolve(&self) -> Result<Built, SceneError> {
+        self.build_with(false)
+    }
+
+    fn build_with(&self, pre_run: bool) -> Result<Built, SceneError> {
         let f = &self.file;
         let seed = f.seed.unwrap_or(1);
         let (radius, mass, species) = self.particle_table()?;
@@ -491,7 +505,7 @@ impl Scene {
                 format!("{eq} is out of range; allowed: >= 0"),
             ));
         }
-        let done = if eq > 0.0 {
+        let done = if eq > 0.0 && pre_run {
             equilibrate(&mut world, &composed, &tables, ts.dt, skin, eq, t0)?
         } else {
             0.0
