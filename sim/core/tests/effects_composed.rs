@@ -117,4 +117,10 @@ fn elastic_equilibration() {
     assert!((b.world.particles.temperature() - 2.0).abs() < 1e-12);
     assert_eq!((b.world.step, b.world.time), (0, 0.0));
     assert!(b.world.particles.momentum().norm() < 1e-10);
+    // Without the pre-run: the same table, the placed state, no collisions.
+    let r = Scene::parse("e.toml", text).unwrap().resolve().unwrap();
+    assert_eq!(r.equilibration_collisions, 0.0);
+    assert_eq!(format!("{}", r.table), format!("{}", b.table));
+    assert_ne!(r.world.particles.pos, b.world.particles.pos);
+    assert!((r.world.particles.temperature() - 2.0).abs() < 1e-12);
 }
