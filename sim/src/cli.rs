@@ -226,7 +226,7 @@ pub struct SweepArgs {
     /// Scene (embedded name or file).
     pub scene: PathBuf,
     /// The key and its values: KEY=LO..HI:N, e.g. effects.cohesion.ha0=1e-2..1e2:9 (geometric
-    /// spacing when LO and HI are positive).
+    /// spacing when LO and HI are positive), or a list, KEY=V1,V2,..., e.g. shear.rate=1,0.5.
     #[arg(long)]
     pub param: String,
     /// Space the values linearly even when both ends are positive.

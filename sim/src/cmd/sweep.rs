@@ -1,5 +1,6 @@
 //! `grains sweep SCENE --param KEY=LO..HI:N`: runs the scene at N values of one scene key
-//! (geometric spacing when both ends are positive, else linear; `--linear` forces linear), each
+//! (geometric spacing when both ends are positive, else linear; `--linear` forces linear; or the
+//! values listed, `KEY=V1,V2,...`), each
 //! on the bus with `grains-analyze stress,temperature,clusters,anisotropy` attached, and collects the
 //! steady-state averages into one table (CSV), printed, and a PNG: σ* and μ against Ha_γ̇ and
 //! against Ha_T (ch4 §2, Figs. 4.2–4.4), and ⟨ξ_y*⟩ and ⟨Φ_loc⟩/Φ_vdW against Ha_T (Figs. 4.5,
@@ -36,12 +37,29 @@ pub struct SweepParam {
     pub values: Vec<f64>,
 }
 
-/// Parses `KEY=LO..HI:N` (N ≥ 2; geometric when LO, HI > 0 unless `linear`).
+/// Parses `KEY=LO..HI:N` (N ≥ 2; geometric when LO, HI > 0 unless `linear`) or a list of
+/// values, `KEY=V1,V2,...` (one or more, in that order).
 pub fn parse_param(s: &str, linear: bool) -> anyhow::Result<SweepParam> {
     let bad = || {
-        anyhow::anyhow!("--param {s}: expected KEY=LO..HI:N, e.g. effects.cohesion.ha0=1e-2..1e2:9")
+        anyhow::anyhow!(
+            "--param {s}: expected KEY=LO..HI:N or KEY=V1,V2,..., e.g. effects.cohesion.ha0=1e-2..1e2:9"
+        )
     };
     let (key, range) = s.split_once('=').ok_or_else(bad)?;
+    if key.trim().is_empty() {
+        return Err(bad());
+    }
+    if !range.contains("..") {
+        let values = range
+            .split(',')
+            .map(|v| v.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+            .collect::<Option<Vec<f64>>>()
+            .ok_or_else(bad)?;
+        return Ok(SweepParam {
+            key: key.trim().to_string(),
+            values,
+        });
+    }
     let (span, n) = range.split_once(':').ok_or_else(bad)?;
     let (lo, hi) = span.split_once("..").ok_or_else(bad)?;
     let (lo, hi): (f64, f64) = (
@@ -726,6 +744,13 @@ mod tests {
         assert_eq!(l.values, vec![0.0, 0.5, 1.0]);
         assert!(parse_param("x=1..2", false).is_err());
         assert!(parse_param("x=1..2:1", false).is_err());
+        // A list: the values as given, one or more, all finite.
+        let v = parse_param("shear.rate=31.6, 1.0,0.5623413251903491", false).unwrap();
+        assert_eq!(v.values, vec![31.6, 1.0, 0.5623413251903491]);
+        assert_eq!(parse_param("x=2", false).unwrap().values, vec![2.0]);
+        assert!(parse_param("x=1,nan", false).is_err());
+        assert!(parse_param("x=1,,2", false).is_err());
+        assert!(parse_param("=1,2", false).is_err());
     }
 
     #[test]
