@@ -301,7 +301,14 @@ fn collect(tables_dir: &std::path::Path, run_id: &str, value: f64) -> anyhow::Re
             // µ of the window's mean stresses (the interval means where the table has them).
             let tau = averaged_column(t, "tau").map_or_else(|| get(t, "tau"), Ok)?;
             let p = averaged_column(t, "P").map_or_else(|| get(t, "P"), Ok)?;
-            cols.push(block_ratio(&tau, &p, start));
+            // As the analyzer's µ: none where the mean pressure is not positive (ch4 V9, the
+            // metastable states).
+            let positive = block_mean(&p, start).0 > 0.0;
+            cols.push(if positive {
+                block_ratio(&tau, &p, start)
+            } else {
+                (f64::NAN, f64::NAN)
+            });
             continue;
         }
         let x = averaged_column(t, c).map_or_else(|| get(t, c), Ok)?;
