@@ -156,17 +156,25 @@ pub(crate) fn block_mean(x: &[f64], from: usize) -> (f64, f64) {
         return (f64::NAN, f64::NAN);
     }
     let mean = v.iter().sum::<f64>() / v.len() as f64;
-    let nb = 5.min(v.len());
-    let size = v.len() / nb;
+    let se = five_block_error(v.len(), |r| {
+        let size = r.len() as f64;
+        v[r].iter().sum::<f64>() / size
+    });
+    (mean, se)
+}
+
+/// Standard error from 5 equal blocks of `n` rows: the sample spread of `block(rows)`, one
+/// value per block, over √5 (NaN with fewer than 2 blocks).
+fn five_block_error(n: usize, block: impl Fn(std::ops::Range<usize>) -> f64) -> f64 {
+    let nb = 5.min(n);
+    let size = n / nb.max(1);
     if nb < 2 || size == 0 {
-        return (mean, f64::NAN);
+        return f64::NAN;
     }
-    let blocks: Vec<f64> = (0..nb)
-        .map(|b| v[b * size..(b + 1) * size].iter().sum::<f64>() / size as f64)
-        .collect();
-    let bm = blocks.iter().sum::<f64>() / nb as f64;
-    let var = blocks.iter().map(|b| (b - bm).powi(2)).sum::<f64>() / (nb - 1) as f64;
-    (mean, (var / nb as f64).sqrt())
+    let b: Vec<f64> = (0..nb).map(|k| block(k * size..(k + 1) * size)).collect();
+    let bm = b.iter().sum::<f64>() / nb as f64;
+    let var = b.iter().map(|x| (x - bm).powi(2)).sum::<f64>() / (nb - 1) as f64;
+    (var / nb as f64).sqrt()
 }
 
 /// Ratio of the means of `num` and `den` from index `from` (rows where both are finite), with
@@ -191,20 +199,11 @@ pub(crate) fn block_ratio(num: &[f64], den: &[f64], from: usize) -> (f64, f64) {
     };
     let (a, b) = mean(&pairs);
     let ratio = a / b;
-    let nb = 5.min(pairs.len());
-    let size = pairs.len() / nb;
-    if nb < 2 || size == 0 {
-        return (ratio, f64::NAN);
-    }
-    let d: Vec<f64> = (0..nb)
-        .map(|k| {
-            let (ab, bb) = mean(&pairs[k * size..(k + 1) * size]);
-            ab - ratio * bb
-        })
-        .collect();
-    let dm = d.iter().sum::<f64>() / nb as f64;
-    let var = d.iter().map(|x| (x - dm).powi(2)).sum::<f64>() / (nb - 1) as f64;
-    (ratio, (var / nb as f64).sqrt() / b.abs())
+    let se = five_block_error(pairs.len(), |r| {
+        let (ab, bb) = mean(&pairs[r]);
+        ab - ratio * bb
+    });
+    (ratio, se / b.abs())
 }
 
 /// One point of the sweep.
