@@ -251,6 +251,15 @@ pub struct SweepArgs {
     /// Output directory: sweep.csv, sweep.png and the analyzer tables.
     #[arg(long, default_value = "sweep")]
     pub out: PathBuf,
+    /// Draw the points of an earlier sweep (its directory, holding sweep.csv) beside this one's
+    /// in sweep.png, as open circles labelled with the directory's name (repeatable), e.g. the
+    /// same sweep in a smaller box. Read before any point runs.
+    #[arg(long, value_name = "DIR")]
+    pub compare: Vec<PathBuf>,
+    /// This sweep's label in the figure's legend when --compare draws others beside it
+    /// (default: the --out directory's name).
+    #[arg(long)]
+    pub label: Option<String>,
     #[command(flatten)]
     pub run: AnalyzedArgs,
 }

@@ -14,8 +14,10 @@ pub enum Mark {
     Line,
     /// A dashed line.
     Dashed,
-    /// Circles at the points.
+    /// Filled circles at the points.
     Points,
+    /// Open circles at the points (a second set beside filled ones).
+    Hollow,
 }
 
 /// One series.
@@ -166,12 +168,27 @@ where
                     Mark::Points => chart
                         .draw_series(pts.into_iter().map(|q| Circle::new(q, 3, c.filled())))
                         .map_err(|e| anyhow::anyhow!("{e:?}"))?,
+                    Mark::Hollow => chart
+                        .draw_series(
+                            pts.into_iter()
+                                .map(|q| Circle::new(q, 4, c.stroke_width(2))),
+                        )
+                        .map_err(|e| anyhow::anyhow!("{e:?}"))?,
                 };
-                // A series without a name (one of many alike) stays out of the legend.
+                // A series without a name (one of many alike) stays out of the legend; marks
+                // are shown as drawn, so filled and open circles tell two sets apart there.
                 if text && !s.name.is_empty() {
-                    drawn.label(&s.name).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                    });
+                    let drawn = drawn.label(&s.name);
+                    match s.mark {
+                        Mark::Line | Mark::Dashed => drawn.legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                        }),
+                        Mark::Points => {
+                            drawn.legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()))
+                        }
+                        Mark::Hollow => drawn
+                            .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.stroke_width(2))),
+                    };
                 }
             }
             if text {

@@ -11,6 +11,7 @@ pub mod run;
 pub mod scene;
 pub mod study;
 pub mod sweep;
+pub mod sweep_table;
 pub mod topics;
 pub mod validate;
 pub mod validate_gas_solid;

@@ -18,7 +18,8 @@
 
 use crate::cli::SweepArgs;
 use crate::cmd::analyzed::{read_columns, AnalyzedRun};
-use crate::plot::{png, Mark, Panel, Series};
+use crate::cmd::sweep_table::{self, Point, Set, AVERAGED, XI_Y};
+use crate::plot::Mark;
 use crate::runner::stop_flag;
 use anyhow::{bail, Context};
 use grains_core::scene::Scene;
@@ -206,20 +207,6 @@ pub(crate) fn block_ratio(num: &[f64], den: &[f64], from: usize) -> (f64, f64) {
     (ratio, se / b.abs())
 }
 
-/// One point of the sweep.
-struct Point {
-    value: f64,
-    /// The run whose tables gave it.
-    run_id: String,
-    ha_gamma: f64,
-    steady_from: Option<f64>,
-    cols: Vec<(f64, f64)>,
-    /// ⟨ξ_y,0⟩ of the reference and ⟨ξ_y*⟩, each with its standard error.
-    xi_star: Option<((f64, f64), (f64, f64))>,
-    /// (ΔW − ΔD)/ΔW and (ΔH − ΔD)/ΔH over the averaging window (NaN without the counters).
-    budget: (f64, f64),
-}
-
 /// (ΔW − ΔD)/ΔW and (ΔH − ΔD)/ΔH between row `from` and the last row of the stress table; H is
 /// NaN in tables made before the step integrated it.
 fn budget(stress: &HashMap<String, Vec<f64>>, from: usize) -> (f64, f64) {
@@ -237,21 +224,6 @@ fn budget(stress: &HashMap<String, Vec<f64>>, from: usize) -> (f64, f64) {
     (rel(delta("shear_work")), rel(delta("viscous_heating")))
 }
 
-const AVERAGED: [(&str, &str); 13] = [
-    ("stress", "sigma_star"),
-    ("stress", "mu"),
-    ("stress", "I"),
-    ("stress", "P"),
-    ("temperature", "T_scaled"),
-    ("temperature", "Ha_T"),
-    ("clusters", "z_mean"),
-    ("clusters", "xi_y"),
-    ("clusters", "phi_loc"),
-    ("clusters", "percolates_y"),
-    ("stress", "tau_bagnold"),
-    ("stress", "P_bagnold"),
-    ("anisotropy", "u21_over_u00"),
-];
 /// The stress columns for which the `stress` analyzer also gives every-step means between
 /// frames (from the step's stress impulse); the sweep averages those where the tables have
 /// them: a frame's own value is one state's, which in a stiff cohesive packing swings by tens of
@@ -270,8 +242,6 @@ fn averaged_column(t: &HashMap<String, Vec<f64>>, c: &str) -> Option<Vec<f64>> {
 
 /// The analyzers every point runs with.
 const ANALYZERS: &str = "stress,temperature,clusters,anisotropy";
-/// Index of ⟨ξ_y⟩ in [`AVERAGED`].
-const XI_Y: usize = 7;
 
 fn collect(tables_dir: &std::path::Path, run_id: &str, value: f64) -> anyhow::Result<Point> {
     let dir = tables_dir.join(run_id);
@@ -456,6 +426,14 @@ fn recollect(
     Ok(out)
 }
 
+/// A sweep's name in the figure's legend: its directory's last component.
+fn dir_name(d: &std::path::Path) -> String {
+    d.file_name().map_or_else(
+        || d.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
 /// `grains sweep`.
 pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
     let mut base = super::load_scene(Some(&a.scene)).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -477,6 +455,13 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
     if !a.set.is_empty() {
         base.path = format!("{} ({})", base.path, a.set.join(", "));
     }
+    // Other sweeps drawn beside this one are read before any point runs: a bad table fails now,
+    // not hours later.
+    let compared: Vec<(String, Vec<Point>)> = a
+        .compare
+        .iter()
+        .map(|d| Ok((dir_name(d), sweep_table::read_csv(&d.join("sweep.csv"))?)))
+        .collect::<anyhow::Result<_>>()?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let tables = a.out.join("tables");
     // Every point, and its non-cohesive reference, is built (and validated) before the first
@@ -593,11 +578,6 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
             points.push(pt);
         }
     }
-    let mut csv = format!("{},Ha_gamma,steady_from_strain", p.key);
-    for (_, c) in AVERAGED {
-        let _ = write!(csv, ",{c},{c}_se");
-    }
-    csv.push_str(",xi_y0,xi_y0_se,xi_star_y,xi_star_y_se,work_minus_diss_over_work,heating_minus_diss_over_heating\n");
     println!(
         "\n{:>12} {:>10} {:>8} {:>22} {:>22} {:>10} {:>10} {:>7} {:>20} {:>8} {:>6} {:>20} {:>20} {:>20} {:>9} {:>9}",
         p.key,
@@ -618,21 +598,9 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         "(H-D)/H"
     );
     for pt in &points {
-        let _ = write!(
-            csv,
-            "{:e},{:e},{}",
-            pt.value,
-            pt.ha_gamma,
-            pt.steady_from.map_or("".into(), |s| format!("{s:e}"))
-        );
-        for (m, se) in &pt.cols {
-            let _ = write!(csv, ",{m:e},{se:e}");
-        }
-        let ((x0, se0), (xs, xs_se)) = pt
-            .xi_star
-            .unwrap_or(((f64::NAN, f64::NAN), (f64::NAN, f64::NAN)));
+        let xs = pt.xi_star.map_or(f64::NAN, |x| x.1 .0);
+        let xs_se = pt.xi_star.map_or(f64::NAN, |x| x.1 .1);
         let (bw, bh) = pt.budget;
-        let _ = writeln!(csv, ",{x0:e},{se0:e},{xs:e},{xs_se:e},{bw:e},{bh:e}");
         let c = &pt.cols;
         println!(
             "{:>12.4e} {:>10.4e} {:>8} {:>12.4e} ± {:<8.2e} {:>12.4e} ± {:<8.2e} {:>10.4e} {:>10.4e} {:>7.3} {:>10.3e} ± {:<7.1e} {:>8.3} {:>6.2} {:>10.4e} ± {:<7.1e} {:>10.4e} ± {:<7.1e} {:>10.3e} ± {:<7.1e} {:>+9.4} {:>+9.4}",
@@ -664,68 +632,24 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let csv_path = a.out.join("sweep.csv");
-    std::fs::write(&csv_path, csv).with_context(|| format!("writing {}", csv_path.display()))?;
-    // Points that a panel's logarithmic axes cannot show (and NaN) are left out by `plot`.
-    let series =
-        |x: &dyn Fn(&Point) -> f64, y: &dyn Fn(&Point) -> f64, name: &str, colour: usize| Series {
-            name: name.into(),
-            points: points.iter().map(|pt| (x(pt), y(pt))).collect(),
-            mark: Mark::Points,
-            colour,
-        };
+    std::fs::write(&csv_path, sweep_table::csv(&p.key, &points))
+        .with_context(|| format!("writing {}", csv_path.display()))?;
     let png_path = a.out.join("sweep.png");
-    png(
-        &png_path,
-        &[
-            Panel {
-                title: "σ* and μ against Ha_γ̇".into(),
-                x_label: "Ha_γ̇".into(),
-                y_label: "σ*, μ".into(),
-                log: (true, true),
-                series: vec![
-                    series(&|pt| pt.ha_gamma, &|pt| pt.cols[0].0, "σ*", 1),
-                    series(&|pt| pt.ha_gamma, &|pt| pt.cols[1].0, "μ", 2),
-                ],
-            },
-            Panel {
-                title: "σ* and μ against Ha_T".into(),
-                x_label: "Ha_T".into(),
-                y_label: "σ*, μ".into(),
-                log: (true, true),
-                series: vec![
-                    series(&|pt| pt.cols[5].0, &|pt| pt.cols[0].0, "σ*", 1),
-                    series(&|pt| pt.cols[5].0, &|pt| pt.cols[1].0, "μ", 2),
-                ],
-            },
-            Panel {
-                title: "⟨ξ_y*⟩ (ch4 eq. 4.4) and ⟨Φ_loc⟩/Φ_vdW against Ha_T".into(),
-                x_label: "Ha_T".into(),
-                y_label: "⟨ξ_y*⟩, ⟨Φ_loc⟩/Φ_vdW".into(),
-                log: (true, true),
-                series: vec![
-                    series(
-                        &|pt| pt.cols[5].0,
-                        &|pt| pt.xi_star.map_or(f64::NAN, |x| x.1 .0),
-                        "⟨ξ_y*⟩",
-                        1,
-                    ),
-                    series(&|pt| pt.cols[5].0, &|pt| pt.cols[8].0, "⟨Φ_loc⟩/Φ_vdW", 2),
-                ],
-            },
-            Panel {
-                title: "contact anisotropy u_2^1/u_0^0 = −√15 F_xy against Ha_T".into(),
-                x_label: "Ha_T".into(),
-                y_label: "u_2^1/u_0^0".into(),
-                log: (true, false),
-                series: vec![series(
-                    &|pt| pt.cols[5].0,
-                    &|pt| pt.cols[12].0,
-                    "u_2^1/u_0^0",
-                    1,
-                )],
-            },
-        ],
-    )?;
+    let mut sets = vec![Set {
+        label: if compared.is_empty() {
+            String::new()
+        } else {
+            a.label.clone().unwrap_or_else(|| dir_name(&a.out))
+        },
+        points: &points,
+        mark: Mark::Points,
+    }];
+    sets.extend(compared.iter().map(|(label, pts)| Set {
+        label: label.clone(),
+        points: pts,
+        mark: Mark::Hollow,
+    }));
+    sweep_table::figure(&png_path, &sets)?;
     println!(
         "\ntable {}, figure {}",
         csv_path.display(),
