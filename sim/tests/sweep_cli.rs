@@ -135,6 +135,45 @@ fn sweep_runs_every_point_and_collects_its_table() {
         "nothing ran"
     );
 
+    // An earlier sweep drawn beside this one: its table is read back (the figure is redrawn,
+    // the table unchanged); a directory without a table is refused before any point runs.
+    let png = std::fs::read(d.join("out/sweep.png")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_grains"))
+        .arg("sweep")
+        .arg(&scene)
+        .args(["--param", "effects.cohesion.ha0=0.1..10:2", "--recollect"])
+        .arg("--compare")
+        .arg(d.join("out"))
+        .arg("--out")
+        .arg(d.join("out"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read_to_string(d.join("out/sweep.csv")).unwrap(),
+        csv
+    );
+    assert_ne!(
+        std::fs::read(d.join("out/sweep.png")).unwrap(),
+        png,
+        "open circles drawn"
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_grains"))
+        .arg("sweep")
+        .arg(&scene)
+        .args(["--param", "effects.cohesion.ha0=0.1..10:2", "--compare"])
+        .arg(d.join("none"))
+        .arg("--out")
+        .arg(d.join("never"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("none/sweep.csv"),
+        "{err}"
+    );
+    assert!(!d.join("never").exists(), "nothing ran");
+
     // Two points at once, with a key set for every run (the integer 2 goes into the float
     // strain), give the same table to the last digit: each run is deterministic whatever runs
     // beside it, and the reference is paired after all have ended.
