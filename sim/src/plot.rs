@@ -107,6 +107,45 @@ fn range(v: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     }
 }
 
+/// The corner of the panel where the legend hides the fewest points: each point's place in the
+/// axes, scaled to [0, 1] (on logarithmic axes in log), counted in the four corner boxes of 45 %
+/// of either side; ties keep the first of upper right, upper left, lower right, lower left.
+fn quietest_corner(
+    points: impl Iterator<Item = (f64, f64)>,
+    xs: (f64, f64),
+    ys: (f64, f64),
+    log: (bool, bool),
+) -> SeriesLabelPosition {
+    let unit = |v: f64, (lo, hi): (f64, f64), log: bool| {
+        if log {
+            (v.ln() - lo.ln()) / (hi.ln() - lo.ln())
+        } else {
+            (v - lo) / (hi - lo)
+        }
+    };
+    // Upper right, upper left, lower right, lower left.
+    let mut n = [0usize; 4];
+    for (x, y) in points {
+        let (u, w) = (unit(x, xs, log.0), unit(y, ys, log.1));
+        if !(u.is_finite() && w.is_finite()) {
+            continue;
+        }
+        let (right, left, upper, lower) = (u > 0.55, u < 0.45, w > 0.55, w < 0.45);
+        n[0] += usize::from(right && upper);
+        n[1] += usize::from(left && upper);
+        n[2] += usize::from(right && lower);
+        n[3] += usize::from(left && lower);
+    }
+    let best = (0..4).min_by_key(|&k| (n[k], k)).unwrap_or(0);
+    [
+        SeriesLabelPosition::UpperRight,
+        SeriesLabelPosition::UpperLeft,
+        SeriesLabelPosition::LowerRight,
+        SeriesLabelPosition::LowerLeft,
+    ][best]
+        .clone()
+}
+
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     p: &Panel,
@@ -192,8 +231,17 @@ where
                 }
             }
             if text {
+                // The legend goes where it covers the fewest points (a falling σ* and a rising
+                // µ leave a different corner free in every panel).
+                let corner = quietest_corner(
+                    p.series.iter().flat_map(|s| s.points.iter().copied()),
+                    xs,
+                    ys,
+                    p.log,
+                );
                 chart
                     .configure_series_labels()
+                    .position(corner)
                     .background_style(WHITE.mix(0.8))
                     .border_style(BLACK)
                     .draw()
@@ -232,4 +280,39 @@ pub fn png(path: &Path, panels: &[Panel]) -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!("{e:?}"))
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_legend_takes_the_corner_with_the_fewest_points() {
+        // A falling σ* from the upper left to the lower right on log-log axes: the upper right
+        // and lower left are free, and the upper right comes first.
+        let falling = [(0.01, 3000.0), (0.1, 300.0), (1.0, 30.0), (10.0, 20.0)];
+        let (xs, ys) = ((0.008, 12.0), (15.0, 3600.0));
+        assert_eq!(
+            quietest_corner(falling.into_iter(), xs, ys, (true, true)),
+            SeriesLabelPosition::UpperRight
+        );
+        // A rising curve that fills the upper right and the lower left leaves the upper left.
+        let rising = [
+            (0.0, 0.0),
+            (0.1, 0.05),
+            (0.9, 0.95),
+            (1.0, 1.0),
+            (0.95, 0.9),
+        ];
+        assert_eq!(
+            quietest_corner(rising.into_iter(), (0.0, 1.0), (0.0, 1.0), (false, false)),
+            SeriesLabelPosition::UpperLeft
+        );
+        // Points outside a logarithmic axis (zero, negative) or NaN count nowhere.
+        let bad = [(0.0, 1.0), (-1.0, 2.0), (f64::NAN, 1.0)];
+        assert_eq!(
+            quietest_corner(bad.into_iter(), (0.1, 10.0), (0.1, 10.0), (true, true)),
+            SeriesLabelPosition::UpperRight
+        );
+    }
 }
