@@ -3,7 +3,15 @@
 //! one non-cohesive reference run serves every point's ⟨ξ_y*⟩, and the table and figure are
 //! written; a key whose table the scene lacks is refused before anything runs.
 
+use std::path::Path;
 use std::process::Command;
+
+/// `grains sweep SCENE --param PARAM`, the start of every command here.
+fn sweep(scene: &Path, param: &str) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_grains"));
+    c.arg("sweep").arg(scene).args(["--param", param]);
+    c
+}
 
 const SCENE: &str = r#"name = "sweep-test"
 kind = "shear"
@@ -41,10 +49,8 @@ fn sweep_runs_every_point_and_collects_its_table() {
     std::fs::create_dir_all(&d).unwrap();
     let scene = d.join("s.toml");
     std::fs::write(&scene, SCENE).unwrap();
-    let bad = Command::new(env!("CARGO_BIN_EXE_grains"))
-        .arg("sweep")
-        .arg(&scene)
-        .args(["--param", "effects.friction.mu=0.1..0.5:2", "--out"])
+    let bad = sweep(&scene, "effects.friction.mu=0.1..0.5:2")
+        .arg("--out")
         .arg(d.join("bad"))
         .output()
         .unwrap();
@@ -54,10 +60,8 @@ fn sweep_runs_every_point_and_collects_its_table() {
         "{err}"
     );
 
-    let o = Command::new(env!("CARGO_BIN_EXE_grains"))
-        .arg("sweep")
-        .arg(&scene)
-        .args(["--param", "effects.cohesion.ha0=0.1..10:2", "--out"])
+    let o = sweep(&scene, "effects.cohesion.ha0=0.1..10:2")
+        .arg("--out")
         .arg(d.join("out"))
         .env("CI", "true")
         .output()
@@ -114,15 +118,8 @@ fn sweep_runs_every_point_and_collects_its_table() {
     assert_eq!(runs, 3, "two points and one reference");
 
     // The same tables averaged again without running (runs.csv names each point's run).
-    let o = Command::new(env!("CARGO_BIN_EXE_grains"))
-        .arg("sweep")
-        .arg(&scene)
-        .args([
-            "--param",
-            "effects.cohesion.ha0=0.1..10:2",
-            "--recollect",
-            "--out",
-        ])
+    let o = sweep(&scene, "effects.cohesion.ha0=0.1..10:2")
+        .args(["--recollect", "--out"])
         .arg(d.join("out"))
         .output()
         .unwrap();
@@ -138,10 +135,8 @@ fn sweep_runs_every_point_and_collects_its_table() {
     // An earlier sweep drawn beside this one: its table is read back (the figure is redrawn,
     // the table unchanged); a directory without a table is refused before any point runs.
     let png = std::fs::read(d.join("out/sweep.png")).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_grains"))
-        .arg("sweep")
-        .arg(&scene)
-        .args(["--param", "effects.cohesion.ha0=0.1..10:2", "--recollect"])
+    let o = sweep(&scene, "effects.cohesion.ha0=0.1..10:2")
+        .arg("--recollect")
         .arg("--compare")
         .arg(d.join("out"))
         .arg("--out")
@@ -158,10 +153,8 @@ fn sweep_runs_every_point_and_collects_its_table() {
         png,
         "open circles drawn"
     );
-    let o = Command::new(env!("CARGO_BIN_EXE_grains"))
-        .arg("sweep")
-        .arg(&scene)
-        .args(["--param", "effects.cohesion.ha0=0.1..10:2", "--compare"])
+    let o = sweep(&scene, "effects.cohesion.ha0=0.1..10:2")
+        .arg("--compare")
         .arg(d.join("none"))
         .arg("--out")
         .arg(d.join("never"))
@@ -177,10 +170,8 @@ fn sweep_runs_every_point_and_collects_its_table() {
     // Two points at once, with a key set for every run (the integer 2 goes into the float
     // strain), give the same table to the last digit: each run is deterministic whatever runs
     // beside it, and the reference is paired after all have ended.
-    let o = Command::new(env!("CARGO_BIN_EXE_grains"))
-        .arg("sweep")
-        .arg(&scene)
-        .args(["--param", "effects.cohesion.ha0=0.1..10:2", "--jobs", "2"])
+    let o = sweep(&scene, "effects.cohesion.ha0=0.1..10:2")
+        .args(["--jobs", "2"])
         .args(["--set", "shear.strain=2", "--out"])
         .arg(d.join("jobs"))
         .env("CI", "true")
