@@ -598,8 +598,7 @@ pub fn exec(a: SweepArgs) -> anyhow::Result<ExitCode> {
         "(H-D)/H"
     );
     for pt in &points {
-        let xs = pt.xi_star.map_or(f64::NAN, |x| x.1 .0);
-        let xs_se = pt.xi_star.map_or(f64::NAN, |x| x.1 .1);
+        let (xs, xs_se) = pt.xi_star_y();
         let (bw, bh) = pt.budget;
         let c = &pt.cols;
         println!(

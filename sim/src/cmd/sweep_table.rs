@@ -48,6 +48,13 @@ pub(crate) struct Point {
     pub budget: (f64, f64),
 }
 
+impl Point {
+    /// ⟨ξ_y*⟩ and its standard error (NaN without a reference).
+    pub fn xi_star_y(&self) -> (f64, f64) {
+        self.xi_star.map_or((f64::NAN, f64::NAN), |x| x.1)
+    }
+}
+
 /// Columns after the averages.
 const TAIL: [&str; 6] = [
     "xi_y0",
@@ -186,7 +193,7 @@ pub(crate) fn figure(path: &Path, sets: &[Set]) -> anyhow::Result<()> {
             .collect()
     };
     let col = |i: usize| move |pt: &Point| pt.cols[i].0;
-    let xi = |pt: &Point| pt.xi_star.map_or(f64::NAN, |x| x.1 .0);
+    let xi = |pt: &Point| pt.xi_star_y().0;
     let ha_gamma = |pt: &Point| pt.ha_gamma;
     let panel =
         |title: &str, x_label: &str, y_label: &str, log_y: bool, series: Vec<Series>| Panel {
