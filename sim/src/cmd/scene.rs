@@ -39,7 +39,7 @@ seed                      random seed (default 1)
 [guard] max_overlap       δ/l_ref in (0, 1) before the run stops as unstable (default 0.1)
 [guard] energy_growth     energy rise above its minimum, in units of the kinetic energy there, > 0 (default 0.05; no gravity)
 [output] every            steps between frames >= 1 (default 100)
-[output] stress | contacts | forces  publish the stress split, the contact list, the per-particle force split (default false)
+[output] stress | contacts | forces  publish the stress split, the contact list, the per-particle force split (default false; stress on in shear and gas-solid scenes)
 ";
 
 /// Prints the resolved table of a scene, or the key reference.
