@@ -10,6 +10,10 @@
 //! steps: the cooling one with the unsteady correction (each particle's own disturbance on every
 //! mode), the local solid fraction and a coupling filter, and the driven (sedimenting) one with
 //! the mean-slip drive on a grid large enough for the transforms to run on the thread pool.
+//!
+//! The file has its own `main` (`harness = false`): libtest's coordinating thread allocates
+//! while a test runs (its notice of a test past 60 s, on a loaded machine), and the counting
+//! allocator counts every thread, so only the stepper's threads may run while it counts.
 
 use grains_core::scene::{Built, Scene};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -139,7 +143,25 @@ const SGSF: &str = "kind = \"gas-solid\"\nseed = 1\n[domain]\nsolid_fraction = 0
     drive_re = 30.0\ndrive_slip = 1.0\ndrive_axis = \"x\"\nclosure = \"tenneti\"\n\
     [output]\nstress = false\n[time]\nduration = 200.0\n";
 
-#[test]
+const NAME: &str = "settled_runs_step_without_allocating";
+
+/// Runs the one check unless the command line names a filter it does not match (as
+/// `cargo test FILTER` passes to every test binary); `--list` lists it.
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "--list") {
+        println!("{NAME}: test");
+        return;
+    }
+    let filters: Vec<&String> = args.iter().filter(|a| !a.starts_with('-')).collect();
+    if !filters.is_empty() && !filters.iter().any(|f| NAME.contains(f.as_str())) {
+        println!("test result: ok. 0 passed; 0 failed; 1 filtered out");
+        return;
+    }
+    settled_runs_step_without_allocating();
+    println!("test {NAME} ... ok\ntest result: ok. 1 passed; 0 failed");
+}
+
 fn settled_runs_step_without_allocating() {
     let mut seen = Vec::new();
     for (name, text, call, warm) in [
