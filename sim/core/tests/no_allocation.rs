@@ -153,8 +153,29 @@ fn main() {
         println!("{NAME}: test");
         return;
     }
-    let filters: Vec<&String> = args.iter().filter(|a| !a.starts_with('-')).collect();
-    if !filters.is_empty() && !filters.iter().any(|f| NAME.contains(f.as_str())) {
+    // libtest's options that take a value in the next argument (`--test-threads 1`).
+    const VALUED: [&str; 6] = [
+        "--test-threads",
+        "--skip",
+        "--color",
+        "--format",
+        "--logfile",
+        "-Z",
+    ];
+    let (mut filters, mut skips, mut it) = (Vec::new(), Vec::new(), args.iter());
+    while let Some(a) = it.next() {
+        if VALUED.contains(&a.as_str()) {
+            if let Some(v) = it.next() {
+                if a == "--skip" {
+                    skips.push(v.as_str());
+                }
+            }
+        } else if !a.starts_with('-') {
+            filters.push(a.as_str());
+        }
+    }
+    let skipped = skips.iter().any(|s| NAME.contains(s));
+    if skipped || (!filters.is_empty() && !filters.iter().any(|f| NAME.contains(f))) {
         println!("test result: ok. 0 passed; 0 failed; 1 filtered out");
         return;
     }
