@@ -24,6 +24,7 @@ use crate::cmd::sweep::block_mean;
 use crate::peers::{lammps, liggghts, PeerResult, PeerScene, PeerShear};
 use anyhow::Context;
 use grains_core::effects::damping_ratio_from_restitution;
+use grains_core::scene::bench::{self, BenchRun, DT, GAMMA_N, K_N, M_R, SKIN};
 use grains_core::scene::Scene;
 use grains_core::state::mass_weighted_temperature;
 use grains_core::step::World;
@@ -40,13 +41,6 @@ struct Case {
     warmup: u64,
 }
 
-const K_N: f64 = 1e5;
-const GAMMA_N: f64 = 88.0;
-const DT: f64 = 1e-4;
-const SKIN: f64 = 0.2;
-/// Reduced mass of two unit spheres.
-const M_R: f64 = 0.5;
-
 /// LAMMPS' γ_n [1/s]: 88 unless `--restitution` asks for another ε, then 2 ζ sqrt(k/m_r) with
 /// ζ of ch2 §5.1 (b_n = m_r γ_n).
 fn gamma_n(a: &BenchArgs) -> anyhow::Result<f64> {
@@ -59,17 +53,14 @@ fn gamma_n(a: &BenchArgs) -> anyhow::Result<f64> {
     }
 }
 
-fn common_keys(a: &BenchArgs, gamma_n: f64) -> String {
-    let sort = a
-        .sort_every
-        .map_or(String::new(), |k| format!("sort_every = {k}\n"));
-    format!(
-        "[effects.contact]\nmodel = \"lsd\"\nstiffness = {K_N:?}\ndamping = {b:?}\n\
-         [time]\ndt = {DT:?}\nsteps = {steps}\nskin = {SKIN:?}\ndashpot_velocity = \"half_step\"\n{sort}",
-        steps = a.steps,
-        // LAMMPS' γ_n multiplies the reduced mass (m/2 for equal spheres); grains' damping is b_n.
-        b = M_R * gamma_n,
-    )
+/// The benchmark window of these arguments at LAMMPS' γ_n `gamma_n`.
+fn run_of(a: &BenchArgs, gamma_n: f64) -> BenchRun {
+    BenchRun {
+        n_side: a.n_side,
+        steps: a.steps,
+        gamma_n,
+        sort_every: a.sort_every,
+    }
 }
 
 /// The peers' settings: the shared LSD constants with this box, window and shear.
@@ -93,23 +84,19 @@ fn peer_scene(
 }
 
 fn dilute(a: &BenchArgs, gamma_n: f64) -> Case {
-    let box_l = a.n_side as f64 * 1.85;
-    let text = format!(
-        "name = \"bench-dilute\"\nkind = \"cooling\"\nseed = 11\n[domain]\nbox = [{box_l:?}, {box_l:?}, {box_l:?}]\n\
-         [particles]\ncount = {n}\ndiameter = 1.0\nmass = 1.0\n\
-         [initial]\nplacement = \"lattice\"\ntemperature = 1.0\n{c}",
-        n = a.n_side.pow(3),
-        c = common_keys(a, gamma_n),
-    );
     Case {
         rate: 0.0,
-        text,
-        peer: peer_scene(box_l, gamma_n, a.steps, a.steps.max(1), None),
+        text: bench::dilute(&run_of(a, gamma_n), ""),
+        peer: peer_scene(
+            bench::dilute_box(a.n_side),
+            gamma_n,
+            a.steps,
+            a.steps.max(1),
+            None,
+        ),
         warmup: 0,
     }
 }
-
-const SHEAR_PHI: f64 = 0.55;
 
 fn shear(a: &BenchArgs, gamma_n: f64) -> anyhow::Result<Case> {
     anyhow::ensure!(
@@ -125,27 +112,8 @@ fn shear(a: &BenchArgs, gamma_n: f64) -> anyhow::Result<Case> {
     );
     let rate = a.rate;
     // µ_f = 0: smooth spheres (no tangential law); the peers keep their history style at xmu 0.
-    let friction = if a.mu > 0.0 {
-        format!(
-            "[effects.friction]\nmodel = \"tangential_spring\"\nmu = {:?}\n",
-            a.mu
-        )
-    } else {
-        String::new()
-    };
-    let n = a.n_side.pow(3);
-    let box_l = (n as f64 * std::f64::consts::PI / 6.0 / SHEAR_PHI).cbrt();
-    let text = format!(
-        "name = \"bench-shear\"\nkind = \"shear\"\nseed = 11\n[domain]\nsolid_fraction = {SHEAR_PHI:?}\n\
-         [particles]\ncount = {n}\ndiameter = 1.0\nmass = 1.0\n\
-         [initial]\nplacement = \"fcc\"\ntemperature = {t0:?}\n\
-         {friction}[shear]\nrate = {rate:?}\n[output]\nstress = false\n{c}",
-        // Hot, 25 (γ̇ d)², so that collisions melt the lattice before the shear locks its planes
-        // (a start at (γ̇ d)² deforms the lattice affinely to 10 % overlaps by strain 0.25 at
-        // N = 2e4); the flow cools to its steady ≈ 0.35 (γ̇ d)² within the warm-up.
-        t0 = 25.0 * rate * rate,
-        c = common_keys(a, gamma_n),
-    );
+    let text = bench::shear(&run_of(a, gamma_n), a.mu, rate);
+    let box_l = bench::shear_box(a.n_side);
     Ok(Case {
         rate,
         text,

@@ -6,6 +6,7 @@
 //! table (Π, µ_T, Bo*, k*, t_c, Δt, steps per contact, steps per well crossing) that `grains run`
 //! prints and publishes in `run/start`. Errors name the file, line, key and allowed range.
 
+pub mod bench;
 mod build;
 mod error;
 mod file;
