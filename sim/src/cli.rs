@@ -93,6 +93,11 @@ pub enum BenchScene {
     /// Dense frictional simple shear, φ = 0.55, µ_f = 0.5, γ̇ = 1 (contact-dominated); also
     /// compares the stress ratio µ = τ/P and the pressure with the peer's.
     Shear,
+    /// The dilute gas with a van der Waals well (Ha0 = 0.24, D/d0 = 1e4): grains with the well
+    /// beside grains without it on the same state (what the effect costs) and beside the
+    /// peers' gas without it (neither has a van der Waals well), whose decay is checked against
+    /// grains' run without the well.
+    Cohesive,
 }
 
 /// `grains bench`.

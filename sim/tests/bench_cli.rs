@@ -1,6 +1,6 @@
-//! `grains bench` on small boxes, the dilute gas and the dense frictional shear: grains alone
-//! always; beside LAMMPS when `lmp` is installed (then the physics check must pass and a
-//! `ratio:` line must be printed).
+//! `grains bench` on small boxes, the dilute gas (with and without a van der Waals well) and the
+//! dense frictional shear: grains alone always; beside LAMMPS when `lmp` is installed (then the
+//! physics check must pass and a `ratio:` line must be printed).
 
 use std::process::Command;
 
@@ -93,6 +93,28 @@ fn shear_bench_warms_up_and_compares_with_lammps_when_installed() {
             |l| l.starts_with("lammps gran/hooke (history), 1 MPI rank(s)")
                 && l.contains("mu = tau/P")
         ));
+    }
+}
+
+#[test]
+fn cohesive_bench_times_the_gas_with_and_without_its_well() {
+    let args = ["--scene", "cohesive", "--n-side", "10", "--steps", "400"];
+    let (out, have_lmp) = bench(&[&args[..], &["--threads-list", "1"]].concat(), "cohesive");
+    assert!(
+        out.contains("grains, 1 thread(s): ") && out.contains("grains + vdw_well, 1 thread(s): ")
+    );
+    assert!(out.contains("grains + vdw_well memory: "));
+    // The run without the well is the one the peers' decay is checked against.
+    assert!(out.contains("physics agrees"));
+    let cost: f64 = out
+        .lines()
+        .find_map(|l| l.split("cost of the well ").nth(1))
+        .and_then(|l| l.split('x').next())
+        .and_then(|v| v.parse().ok())
+        .expect("the well's cost line");
+    assert!(cost.is_finite() && cost > 0.0, "cost {cost}");
+    if have_lmp {
+        assert!(out.contains("ratio: ") && out.contains("without the well)"));
     }
 }
 

@@ -8,11 +8,7 @@ use grains_core::scene::Scene;
 /// The dilute gas of `grains bench` (one step a call; the criterion loop steps on from the
 /// lattice through its melting), with or without a van der Waals well.
 fn scene(n_side: usize, cohesion: bool) -> String {
-    let coh = if cohesion {
-        "[effects.cohesion]\nmodel = \"vdw_well\"\nha0 = 0.24\nd0_ratio = 1e4\n"
-    } else {
-        ""
-    };
+    let coh = if cohesion { bench::DILUTE_WELL } else { "" };
     let run = BenchRun {
         n_side,
         steps: 1,

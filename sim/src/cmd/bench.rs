@@ -10,6 +10,9 @@
 //!   `--warmup-strain` (untimed); every code then starts from that state with empty contact
 //!   histories, the peers in a box tilted by grains' image offset (`fix deform xy erate remap
 //!   v`).
+//! - `cohesive`: the dilute gas with a van der Waals well (Ha0 = 0.24, D/d0 = 1e4), timed beside
+//!   the same gas without it on the same state; the peers run the gas without it (neither has a
+//!   van der Waals well), and their decay is checked against grains' run without the well.
 //!
 //! For every thread/rank count it prints particle-steps per second, the peers' own timing
 //! tables and a line `ratio: X` (grains over the better peer at the largest count), and checks
@@ -39,6 +42,8 @@ struct Case {
     peer: PeerScene,
     /// Untimed grains steps whose end state every code starts from.
     warmup: u64,
+    /// grains' scene with the van der Waals well, timed beside `text` (the cohesive scene).
+    well: Option<String>,
 }
 
 /// LAMMPS' γ_n [1/s]: 88 unless `--restitution` asks for another ε, then 2 ζ sqrt(k/m_r) with
@@ -95,6 +100,7 @@ fn dilute(a: &BenchArgs, gamma_n: f64) -> Case {
             None,
         ),
         warmup: 0,
+        well: None,
     }
 }
 
@@ -131,6 +137,7 @@ fn shear(a: &BenchArgs, gamma_n: f64) -> anyhow::Result<Case> {
             }),
         ),
         warmup: (a.warmup_strain / (rate * DT)).round() as u64,
+        well: None,
     })
 }
 
@@ -208,6 +215,10 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
     let mut case = match a.scene {
         BenchScene::Dilute => dilute(&a, gamma_n),
         BenchScene::Shear => shear(&a, gamma_n)?,
+        BenchScene::Cohesive => Case {
+            well: Some(bench::dilute(&run_of(&a, gamma_n), bench::DILUTE_WELL)),
+            ..dilute(&a, gamma_n)
+        },
     };
     let mut built = build(&case.text)?;
     if case.warmup > 0 {
@@ -264,69 +275,20 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
         ))
     );
     let mut rows: Vec<Row> = Vec::new();
+    let mut well_rows: Vec<Row> = Vec::new();
     for &threads in &a.threads_list {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .context("building the thread pool")?;
-        let mut b = build(&case.text)?;
-        b.world = start.clone();
-        let mut t = vec![temperature(&b.world)];
-        let secs = pool.install(|| -> anyhow::Result<f64> {
-            b.stepper.ensure_primed(&b.world);
-            let w = Instant::now();
-            // Between two samples nothing reads the state: the steps run in one call, which
-            // carries each second half-kick into the next step's kick and drift.
-            let mut done = 0;
-            while done < s.steps {
-                let k = (s.sample_every - done % s.sample_every).min(s.steps - done);
-                b.stepper.steps(&mut b.world, k, &mut ())?;
-                done += k;
-                if done % s.sample_every == 0 {
-                    t.push(temperature(&b.world));
-                }
-            }
-            Ok(w.elapsed().as_secs_f64())
-        })?;
-        let tm = b.stepper.timers();
-        let share =
-            |d: std::time::Duration| 100.0 * d.as_secs_f64() / tm.total().as_secs_f64().max(1e-12);
-        println!(
-            "grains, {threads} thread(s): {:.3} s, {:.3e} particle-steps/s; kick+drift {:.1}% forces {:.1}% kick2 {:.1}% guard {:.1}% sort {:.1}%, {} list rebuilds, {} sorts into cell order, {} second half-kicks carried",
-            secs,
-            n as f64 * s.steps as f64 / secs,
-            share(tm.kick_drift),
-            share(tm.forces),
-            share(tm.kick2),
-            share(tm.guard),
-            share(tm.sort),
-            tm.rebuilds,
-            tm.sorts,
-            tm.carried
-        );
-        if threads == a.threads_list[0] {
-            let (pb, sb) = (b.world.particles.heap_bytes(), b.stepper.heap_bytes());
-            let kernel = b.stepper.kernel();
-            let (kb, lb) = (kernel.heap_bytes(), kernel.list().heap_bytes());
-            let per = |bytes: usize| bytes as f64 / n as f64;
-            println!(
-                "grains memory: {:.1} bytes per particle (particles {:.0}, forces {:.0}, neighbour list {:.0}, contact history and pair scratch {:.0}; {:.2} listed pairs and {:.2} contacts per particle)",
-                per(pb + sb),
-                per(pb),
-                per(sb - kb),
-                per(lb),
-                per(kb - lb),
-                kernel.list().len() as f64 / n as f64,
-                kernel.history(&b.world.particles).len() as f64 / n as f64,
-            );
+        let first = threads == a.threads_list[0];
+        rows.push(timed(
+            &case.text, "grains", &start, &s, &pool, threads, first,
+        )?);
+        if let Some(text) = &case.well {
+            let label = "grains + vdw_well";
+            well_rows.push(timed(text, label, &start, &s, &pool, threads, first)?);
         }
-        rows.push(Row {
-            label: format!("grains, {threads} thread(s)"),
-            cores: threads,
-            secs,
-            t,
-            stress: Vec::new(),
-        });
     }
     let grains_rows = rows.len();
     let dir = a.work_dir.clone();
@@ -376,7 +338,7 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
         "\n{:<48} {:>6} {:>14} {:>10}",
         "code", "cores", "p-steps/s", "T_end/T0"
     );
-    for r in &rows {
+    for r in rows.iter().chain(&well_rows) {
         println!(
             "{:<48} {:>6} {:>14.4e} {:>10.6}",
             r.label,
@@ -408,16 +370,108 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
         .filter(|r| r.cores == top)
         .map(|r| r.secs)
         .fold(f64::INFINITY, f64::min);
-    if let (Some(g), true) = (g, best_peer.is_finite()) {
-        println!(
+    let well = well_rows.iter().find(|r| r.cores == top).map(|r| r.secs);
+    for r in &well_rows {
+        let plain = rows
+            .iter()
+            .find(|p| p.cores == r.cores && p.label.starts_with("grains"));
+        if let Some(p) = plain {
+            println!(
+                "{:<48} decay 1 - T_end/T0 = {:.6e} (not checked: no peer has the well); cost of the well {:.3}x the step without it",
+                r.label,
+                1.0 - r.t.last().copied().unwrap_or(f64::NAN) / t0,
+                r.secs / p.secs
+            );
+        }
+    }
+    match (g, well, best_peer.is_finite()) {
+        (Some(g), Some(w), true) => println!(
+            "ratio: {:.3} (grains with the van der Waals well over the better peer without one, {top} cores; {:.3} without the well)",
+            best_peer / w,
+            best_peer / g
+        ),
+        (Some(g), None, true) => println!(
             "ratio: {:.3} (grains over the better peer, {top} cores)",
             best_peer / g
-        );
+        ),
+        _ => {}
     }
     Ok(if ok {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
+    })
+}
+
+/// One timed grains run of the window from `start` on a pool of `threads`, labelled `code`;
+/// prints its figures and step shares, and its memory when `memory`.
+fn timed(
+    text: &str,
+    code: &str,
+    start: &World,
+    s: &PeerScene,
+    pool: &rayon::ThreadPool,
+    threads: usize,
+    memory: bool,
+) -> anyhow::Result<Row> {
+    let n = start.particles.len();
+    let mut b = build(text)?;
+    b.world = start.clone();
+    let mut t = vec![temperature(&b.world)];
+    let secs = pool.install(|| -> anyhow::Result<f64> {
+        b.stepper.ensure_primed(&b.world);
+        let w = Instant::now();
+        // Between two samples nothing reads the state: the steps run in one call, which
+        // carries each second half-kick into the next step's kick and drift.
+        let mut done = 0;
+        while done < s.steps {
+            let k = (s.sample_every - done % s.sample_every).min(s.steps - done);
+            b.stepper.steps(&mut b.world, k, &mut ())?;
+            done += k;
+            if done % s.sample_every == 0 {
+                t.push(temperature(&b.world));
+            }
+        }
+        Ok(w.elapsed().as_secs_f64())
+    })?;
+    let tm = b.stepper.timers();
+    let share =
+        |d: std::time::Duration| 100.0 * d.as_secs_f64() / tm.total().as_secs_f64().max(1e-12);
+    println!(
+        "{code}, {threads} thread(s): {:.3} s, {:.3e} particle-steps/s; kick+drift {:.1}% forces {:.1}% kick2 {:.1}% guard {:.1}% sort {:.1}%, {} list rebuilds, {} sorts into cell order, {} second half-kicks carried",
+        secs,
+        n as f64 * s.steps as f64 / secs,
+        share(tm.kick_drift),
+        share(tm.forces),
+        share(tm.kick2),
+        share(tm.guard),
+        share(tm.sort),
+        tm.rebuilds,
+        tm.sorts,
+        tm.carried
+    );
+    if memory {
+        let (pb, sb) = (b.world.particles.heap_bytes(), b.stepper.heap_bytes());
+        let kernel = b.stepper.kernel();
+        let (kb, lb) = (kernel.heap_bytes(), kernel.list().heap_bytes());
+        let per = |bytes: usize| bytes as f64 / n as f64;
+        println!(
+            "{code} memory: {:.1} bytes per particle (particles {:.0}, forces {:.0}, neighbour list {:.0}, contact history and pair scratch {:.0}; {:.2} listed pairs and {:.2} contacts per particle)",
+            per(pb + sb),
+            per(pb),
+            per(sb - kb),
+            per(lb),
+            per(kb - lb),
+            kernel.list().len() as f64 / n as f64,
+            kernel.history(&b.world.particles).len() as f64 / n as f64,
+        );
+    }
+    Ok(Row {
+        label: format!("{code}, {threads} thread(s)"),
+        cores: threads,
+        secs,
+        t,
+        stress: Vec::new(),
     })
 }
 

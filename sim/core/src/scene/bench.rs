@@ -20,6 +20,12 @@ pub const SHEAR_PHI: f64 = 0.55;
 /// Simple-cubic spacing of the dilute scene [m] (φ = 0.0827).
 pub const DILUTE_SPACING: f64 = 1.85;
 
+/// The van der Waals well of the cohesive dilute scene (added to [`dilute`]): Ha0 = 0.24 at the
+/// reference speed of T0 = 1, below capture at the start (Ha_crit = 1.16 at ε = 0.733, ch2
+/// §5.2), D/d0 = 1e4; pairs stick as the gas cools.
+pub const DILUTE_WELL: &str =
+    "[effects.cohesion]\nmodel = \"vdw_well\"\nha0 = 0.24\nd0_ratio = 1e4\n";
+
 /// What the benchmark scenes share beyond the constants.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BenchRun {
@@ -104,7 +110,8 @@ mod tests {
     use super::*;
     use crate::scene::Scene;
 
-    /// Both scenes build, at the asked size, box and time step, with friction only when asked.
+    /// The scenes build, at the asked size, box and time step, with friction and the well only
+    /// when asked.
     #[test]
     fn the_bench_scenes_build_as_asked() {
         let r = BenchRun {
@@ -115,6 +122,7 @@ mod tests {
         };
         for (text, l, torques) in [
             (dilute(&r, ""), dilute_box(6), false),
+            (dilute(&r, DILUTE_WELL), dilute_box(6), false),
             (shear(&r, 0.5, 1.0), shear_box(6), true),
             (shear(&r, 0.0, 1.0), shear_box(6), false),
         ] {
@@ -123,6 +131,8 @@ mod tests {
             assert!((b.world.domain.lengths().x - l).abs() < 1e-12 * l);
             assert_eq!(b.stepper.dt, DT);
             assert_eq!(b.stepper.kernel().torques(), torques);
+            let well = text.contains("vdw_well");
+            assert_eq!(b.stepper.kernel().name().contains("vdw_well"), well);
         }
     }
 }
