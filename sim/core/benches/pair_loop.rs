@@ -22,7 +22,13 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("pair_loop");
     for n_side in [27usize] {
         let n = n_side.pow(3);
-        for (label, coh) in [("lsd", false), ("lsd+vdw", true)] {
+        // Without grains-core's `cohesion` feature only the scene without the well builds.
+        let cases: &[(&str, bool)] = if cfg!(feature = "cohesion") {
+            &[("lsd", false), ("lsd+vdw", true)]
+        } else {
+            &[("lsd", false)]
+        };
+        for &(label, coh) in cases {
             let s = Scene::parse("bench.toml", &scene(n_side, coh)).expect("bench scene parses");
             let mut b = s.build().expect("bench scene builds");
             g.throughput(Throughput::Elements(n as u64));

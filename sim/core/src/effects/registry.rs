@@ -9,6 +9,7 @@ use super::hertz::Hertz;
 use super::kuwabara_kono::KuwabaraKono;
 use super::lsd::Lsd;
 use super::tangential_spring::TangentialSpring;
+#[cfg(feature = "cohesion")]
 use super::vdw_well::{well_kind, ContactOnly, Offset, Saturated, VdwWell, WellKind, WellShape};
 use super::{BodyLaw, CohesionLaw, Materials, NormalLaw, ParamError, TangentialLaw};
 use crate::state::Vec3;
@@ -118,13 +119,24 @@ pub enum ComposeError {
     /// A law's parameters are invalid.
     #[error(transparent)]
     Param(#[from] ParamError),
+    /// The law exists but this build left its effect out (a feature of grains-core turned off,
+    /// to time the step without it).
+    #[error("[effects.{section}] model '{name}': this build of grains-core has no {section} effect (built without its `{section}` feature)")]
+    Absent {
+        /// Section.
+        section: &'static str,
+        /// The name given.
+        name: String,
+    },
 }
 
 impl ComposeError {
     /// Section and key the error is about.
     pub fn location(&self) -> (&'static str, Option<&'static str>) {
         match self {
-            ComposeError::Unknown { section, .. } => (section, Some("model")),
+            ComposeError::Unknown { section, .. } | ComposeError::Absent { section, .. } => {
+                (section, Some("model"))
+            }
             ComposeError::Param(p) => (p.section(), p.key()),
         }
     }
@@ -222,11 +234,17 @@ pub fn compose(
     // Cohesion resolves first: Bo*-given stiffness needs its contact force (ch2 §3).
     match &t.cohesion {
         None => ctx.normal((), m),
+        #[cfg(feature = "cohesion")]
         Some((name, raw)) if name == "vdw_well" => match well_kind(raw)? {
             WellKind::Offset => ctx.cohesive(VdwWell::resolve(Offset, raw, &m)?, m),
             WellKind::Saturated => ctx.cohesive(VdwWell::resolve(Saturated, raw, &m)?, m),
             WellKind::None => ctx.cohesive(VdwWell::resolve(ContactOnly, raw, &m)?, m),
         },
+        #[cfg(not(feature = "cohesion"))]
+        Some((name, _)) if name == "vdw_well" => Err(ComposeError::Absent {
+            section: Slot::Cohesion.section(),
+            name: name.clone(),
+        }),
         Some((name, _)) => Err(unknown(Slot::Cohesion, "cohesion law", name)),
     }
 }
@@ -239,6 +257,7 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
+    #[cfg(feature = "cohesion")]
     fn cohesive<S: WellShape>(
         &self,
         c: VdwWell<S>,
