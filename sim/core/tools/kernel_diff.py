@@ -24,25 +24,28 @@ COHESION = re.compile(r"^<grains_core::effects::vdw_well::|^grains_core::effects
 
 
 def symbols(binary, key):
-    """Mangled names of the text symbols whose demangled name contains `key`, and every
+    """Address and size of the text symbols whose demangled name contains `key`, and every
     demangled name at each address (the compiler merges functions whose code is the same, so
     one address may carry the names of several instantiations)."""
-    raw = subprocess.run(["nm", "--defined-only", binary], capture_output=True, text=True, check=True).stdout
-    dem = subprocess.run(["nm", "-C", "--defined-only", binary], capture_output=True, text=True, check=True).stdout
+    dem = subprocess.run(["nm", "-C", "-S", "--defined-only", binary], capture_output=True, text=True, check=True).stdout
     at, found = {}, {}
-    for r, d in zip(raw.splitlines(), dem.splitlines()):
-        rp, dp = r.split(" ", 2), d.split(" ", 2)
-        if len(rp) == 3 and rp[0] == dp[0]:
-            at.setdefault(int(rp[0], 16), set()).add(dp[2])
-            if rp[1] in "tT" and key in dp[2]:
-                found[dp[2]] = rp[2]
+    for d in dem.splitlines():
+        dp = d.split(" ", 3)
+        if len(dp) == 4 and dp[2] in "tT":
+            start, size = int(dp[0], 16), int(dp[1], 16)
+            at.setdefault(start, set()).add(dp[3])
+            if key in dp[3]:
+                found[dp[3]] = (start, size)
     return found, at
 
 
-def body(binary, mangled, at):
-    """Normalised instructions, and the functions called: per call, every name of its address."""
+def body(binary, span, at):
+    """Normalised instructions of the function at `span` (start, size), and the functions it
+    calls: per call, every name of its address."""
+    start, size = span
     out = subprocess.run(
-        ["objdump", "-d", "--no-show-raw-insn", "--disassemble=" + mangled, binary],
+        ["objdump", "-d", "--no-show-raw-insn", f"--start-address={start:#x}",
+         f"--stop-address={start + size:#x}", binary],
         capture_output=True, text=True, check=True,
     ).stdout
     ins, calls = [], set()
@@ -87,7 +90,7 @@ def main():
         if ia == ib:
             same += 1
             continue
-        short = name if len(name) < 160 else name[:157] + "..."
+        short = name if len(name) < 160 else name[:80] + " ... " + name[-75:]
         print(f"differs ({len(ia)} against {len(ib)} instructions): {short}")
         extra = sorted(ca ^ cb)
         for c in extra:
