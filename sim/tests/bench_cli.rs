@@ -98,8 +98,19 @@ fn shear_bench_warms_up_and_compares_with_lammps_when_installed() {
 
 #[test]
 fn cohesive_bench_times_the_gas_with_and_without_its_well() {
-    let args = ["--scene", "cohesive", "--n-side", "10", "--steps", "400"];
-    let (out, have_lmp) = bench(&[&args[..], &["--threads-list", "1"]].concat(), "cohesive");
+    let (out, have_lmp) = bench(
+        &[
+            "--scene",
+            "cohesive",
+            "--n-side",
+            "10",
+            "--steps",
+            "400",
+            "--threads-list",
+            "1",
+        ],
+        "cohesive",
+    );
     assert!(
         out.contains("grains, 1 thread(s): ") && out.contains("grains + vdw_well, 1 thread(s): ")
     );

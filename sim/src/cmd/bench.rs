@@ -371,18 +371,14 @@ pub fn exec(a: BenchArgs) -> anyhow::Result<ExitCode> {
         .map(|r| r.secs)
         .fold(f64::INFINITY, f64::min);
     let well = well_rows.iter().find(|r| r.cores == top).map(|r| r.secs);
-    for r in &well_rows {
-        let plain = rows
-            .iter()
-            .find(|p| p.cores == r.cores && p.label.starts_with("grains"));
-        if let Some(p) = plain {
-            println!(
-                "{:<48} decay 1 - T_end/T0 = {:.6e} (not checked: no peer has the well); cost of the well {:.3}x the step without it",
-                r.label,
-                1.0 - r.t.last().copied().unwrap_or(f64::NAN) / t0,
-                r.secs / p.secs
-            );
-        }
+    // The well's runs were timed beside grains' plain ones, one of each per thread count.
+    for (r, p) in well_rows.iter().zip(&rows[..grains_rows]) {
+        println!(
+            "{:<48} decay 1 - T_end/T0 = {:.6e} (not checked: no peer has the well); cost of the well {:.3}x the step without it",
+            r.label,
+            1.0 - r.t.last().copied().unwrap_or(f64::NAN) / t0,
+            r.secs / p.secs
+        );
     }
     match (g, well, best_peer.is_finite()) {
         (Some(g), Some(w), true) => println!(
